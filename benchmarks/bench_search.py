@@ -33,7 +33,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
-from scipy import ndimage, stats
+from scipy import ndimage
 
 from factory_sim.config import build
 from factory_sim.config.scenario import ScenarioConfig
@@ -43,6 +43,8 @@ from factory_sim.missions.patrol import load_gas_array, run_patrol
 from factory_sim.planning import astar
 from factory_sim.robot import spline_route
 from factory_sim.search import STRATEGIES
+from factory_sim.search.harness import is_success
+from factory_sim.study.stats import format_interval, t_interval, wilson
 from factory_sim.world import scenario_grid
 
 FLOOR_M = 10.0
@@ -55,7 +57,6 @@ LEAK_CLEAR_M = 0.5      # gap between any box and the leak
 LEAK_MARGIN_M = 1.5     # the leak lies this far inside the walls
 FLOOD_CELL_M = 0.1      # coarse grid of the connectivity check
 TIME_CAP_S = 400.0
-REACHED_M, DECLARED_M = 0.5, 1.0
 THESIS_TARGET_RATE = 0.8
 
 
@@ -133,8 +134,7 @@ def run_one(index: int, base_seed: int, strategy: str, noise: float | None) -> d
     r = run_patrol(scenario, amr, search=strategy, seed=base_seed + index,
                    max_time_s=TIME_CAP_S, gas=gas)
     error = r.source_error_m
-    success = bool(r.found and r.min_distance_to_source_m <= REACHED_M
-                   and error is not None and error <= DECLARED_M)
+    success = is_success(r.found, error, r.min_distance_to_source_m)
     out = {"index": index, "strategy": strategy, "noise": noise, "detected": r.detected,
            "success": success, "find_s": None, "ratio": None, "error": None,
            "wall_s": r.wall_time_s}
@@ -144,35 +144,6 @@ def run_one(index: int, base_seed: int, strategy: str, noise: float | None) -> d
         out["ratio"] = r.search_path_length_m / max(shortest, 1e-9)
         out["error"] = error
     return out
-
-
-def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float, float]:
-    if n == 0:
-        return math.nan, math.nan, math.nan
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return p, centre - half, centre + half
-
-
-def t_interval(values) -> tuple[float, float, float]:
-    v = np.asarray([x for x in values if x is not None], dtype=float)
-    if v.size == 0:
-        return math.nan, math.nan, math.nan
-    mean = float(v.mean())
-    if v.size < 2:
-        return mean, math.nan, math.nan
-    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
-    return mean, mean - half, mean + half
-
-
-def _fmt(est, digits=2, scale=1.0) -> str:
-    m, lo, hi = (x * scale for x in est)
-    if math.isnan(m):
-        return "-"
-    if math.isnan(lo):
-        return f"{m:.{digits}f}"
-    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
 def summarise(rows: list[dict]) -> dict:
@@ -192,8 +163,9 @@ def report(noise, summary: dict[str, dict]) -> None:
     print(head)
     print("-" * len(head))
     for name, s in summary.items():
-        print(f"{name:<10} {s['n']:>4} {s['detected']:>9}  {_fmt(s['success'], 1, 100):<22} "
-              f"{_fmt(s['find_s'], 1):<24} {_fmt(s['ratio']):<20} {_fmt(s['error']):<20}")
+        fmt = format_interval
+        print(f"{name:<10} {s['n']:>4} {s['detected']:>9}  {fmt(s['success'], 1, 100):<22} "
+              f"{fmt(s['find_s'], 1):<24} {fmt(s['ratio']):<20} {fmt(s['error']):<20}")
     if "thesis" not in summary:
         return
     thesis = summary["thesis"]

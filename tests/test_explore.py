@@ -6,12 +6,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from factory_sim.config import load_config
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.scenario import ObstacleConfig
 from factory_sim.config.shipped import load_amr, load_scenario
-from factory_sim.missions.explore import drive_unknown
+from factory_sim.missions.explore import _nearest_free, drive_unknown
 from factory_sim.world import dilate, scenario_space, space_from_boxes
 from factory_sim.world.footprint import FootprintChecker
 
@@ -142,3 +144,19 @@ def test_same_seed_same_run():
 class _Box:
     min: tuple[float, float]
     max: tuple[float, float]
+
+
+@settings(max_examples=200, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), fill=st.floats(0.0, 0.995))
+def test_nearest_free_cell_is_the_nearest_with_the_lowest_row_and_column(seed, fill):
+    """The windowed search agrees with a brute-force scan of the whole grid."""
+    rng = np.random.default_rng(seed)
+    shape = tuple(int(v) for v in rng.integers(1, 40, size=2))
+    grid = rng.random(shape) < fill
+    grid.flat[int(rng.integers(grid.size))] = False        # at least one free cell
+    cell = (int(rng.integers(-3, shape[0] + 3)), int(rng.integers(-3, shape[1] + 3)))
+    r = min(max(cell[0], 0), shape[0] - 1)
+    c = min(max(cell[1], 0), shape[1] - 1)
+    free = [(i, j) for i in range(shape[0]) for j in range(shape[1]) if not grid[i, j]]
+    expected = min(free, key=lambda f: ((f[0] - r) ** 2 + (f[1] - c) ** 2, f))
+    assert _nearest_free(grid, cell) == expected

@@ -10,11 +10,13 @@ from factory_sim.config import ConfigError
 from factory_sim.floor import FloorError
 from factory_sim.missions.navigate import NavigationError
 from factory_sim.shift import ShiftError
+from factory_sim.study import StoreError, StudyError
 
-from . import floor_cmds, nav_cmds, patrol_cmd
+from . import floor_cmds, nav_cmds, patrol_cmd, routes_cmd, study_cmd
 from .common import Parser, UsageError
 
-USER_ERRORS = (UsageError, RoundError, ShiftError, NavigationError, ConfigError, FloorError)
+USER_ERRORS = (UsageError, RoundError, ShiftError, NavigationError, ConfigError, FloorError,
+               StudyError, StoreError)
 
 
 def build_parser() -> Parser:
@@ -24,6 +26,8 @@ def build_parser() -> Parser:
     floor_cmds.add_parsers(sub)
     nav_cmds.add_parsers(sub)
     patrol_cmd.add_parsers(sub)
+    study_cmd.add_parsers(sub)
+    routes_cmd.add_parsers(sub)
     return parser
 
 

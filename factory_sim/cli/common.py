@@ -5,10 +5,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
-import tempfile
+import time
 from pathlib import Path
+
+from factory_sim.files import write_atomic
+from factory_sim.limits import MAX_AGVS, MAX_HOURS
+
+__all__ = ["MAX_AGVS", "MAX_HOURS", "write_atomic"]   # shared with the commands from here
 
 
 class UsageError(ValueError):
@@ -20,8 +24,6 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-MAX_AGVS = 200          # beyond this a run takes minutes and no shipped floor has room
-MAX_HOURS = 168.0       # a week of shifts
 
 
 def parse_xy(text: str, option: str) -> tuple[float, float]:
@@ -92,35 +94,24 @@ def add_common_options(parser, plot_help: str) -> None:
     parser.add_argument("--plot", metavar="FILE.png", help=plot_help)
 
 
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write a file whole or not at all (a temporary file renamed into place)."""
-    path = Path(path)
-    if path.is_dir():
-        raise IsADirectoryError(21, "Is a directory", str(path))
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    except OSError as err:
-        raise OSError(err.errno, err.strerror, str(path)) from None
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)   # as an ordinary new file, not mkstemp's 0600
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def progress_bar(label: str):
-    """A one-line progress bar on stderr for long work, or None when stderr is not a terminal."""
+    """A one-line progress bar with the time left on stderr for long work, or None when stderr
+    is not a terminal. The time left is estimated from the rate since the first call, so work
+    done before (a resumed study's stored runs) does not count as fast progress."""
     if not sys.stderr.isatty():
         return None
+    first: list[tuple[float, int]] = []
 
     def show(done: int, total: int) -> None:
+        now = time.monotonic()
+        if not first:
+            first.append((now, done))
+        (t0, done0), eta = first[0], ""
+        if done > done0 and done < total:
+            left = (now - t0) / (done - done0) * (total - done)
+            eta = f" {int(left // 60)}:{int(left % 60):02d} left"
         filled = 30 * done // max(total, 1)
         end = "\n" if done >= total else ""
-        print(f"\r{label} [{'#' * filled}{'.' * (30 - filled)}] {done}/{total}", end=end,
-              file=sys.stderr, flush=True)
+        print(f"\r{label} [{'#' * filled}{'.' * (30 - filled)}] {done}/{total}{eta}\033[K",
+              end=end, file=sys.stderr, flush=True)
     return show

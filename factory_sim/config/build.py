@@ -39,6 +39,19 @@ def load_config(cls: type[T], path: str | os.PathLike[str]) -> T:
     return build(cls, load_yaml(path))
 
 
+def build_field(cls: type, name: str, value: Any, *, path: str, file: str | None,
+                line: int | None) -> Any:
+    """Convert and check one value for field `name` of dataclass `cls`, as `build` would.
+
+    For configurations whose values come from several places (a study's fixed values, grid
+    lists and samples), so each value is checked where it was written.
+    """
+    f = {f.name: f for f in dataclasses.fields(cls)}[name]
+    converted = _convert(get_type_hints(cls)[name], value, path, file, line)
+    _check_metadata(converted, f.metadata, path, file, line)
+    return converted
+
+
 def _join(path: str, name: str) -> str:
     return f"{path}.{name}" if path else name
 

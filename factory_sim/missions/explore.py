@@ -16,7 +16,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
 
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.lidar import LidarConfig
@@ -312,13 +311,29 @@ def _plan_route(planner: str, frame: GridFrame, grid: np.ndarray, here, goal_xy,
 
 
 def _nearest_free(grid: np.ndarray, cell: tuple[int, int]) -> tuple[int, int]:
-    """`cell` (clamped onto the grid) when free, otherwise the nearest free cell to it."""
-    r = min(max(cell[0], 0), grid.shape[0] - 1)
-    c = min(max(cell[1], 0), grid.shape[1] - 1)
+    """`cell` (clamped onto the grid) when free, otherwise the nearest free cell to it (the
+    lowest row, then column, among equally near ones).
+
+    It looks in square windows that double in size: once a window of half-width k holds a free
+    cell no farther than k, no cell outside it can be nearer. The robot is usually a few cells
+    inside a newly dilated obstacle, so this reads a few dozen cells, not the whole floor.
+    """
+    rows, cols = grid.shape
+    r, c = min(max(cell[0], 0), rows - 1), min(max(cell[1], 0), cols - 1)
     if not grid[r, c]:
         return (r, c)
-    _, (rows, cols) = ndimage.distance_transform_edt(grid, return_indices=True)
-    return (int(rows[r, c]), int(cols[r, c]))
+    k = 1
+    while True:
+        r0, c0 = max(r - k, 0), max(c - k, 0)
+        fr, fc = np.nonzero(~grid[r0:r + k + 1, c0:c + k + 1])
+        if fr.size:
+            d2 = (fr + r0 - r) ** 2 + (fc + c0 - c) ** 2
+            best = int(np.argmin(d2))   # nonzero's row-major order breaks ties by row, column
+            if d2[best] <= k * k or k >= max(rows, cols):
+                return (int(fr[best] + r0), int(fc[best] + c0))
+        elif k >= max(rows, cols):
+            raise ValueError("the map has no free cell")
+        k *= 2
 
 
 def _stamp(grid: np.ndarray, new: np.ndarray, element: np.ndarray) -> None:

@@ -22,6 +22,13 @@ SUCCESS_APPROACH_M = 0.5
 SUCCESS_ERROR_M = 1.0
 
 
+def is_success(found: bool, source_error_m: float | None, min_distance_m: float) -> bool:
+    """The verdict on a search: the robot came within 0.5 m of the source and declared it
+    within 1.0 m of the truth."""
+    return bool(found and source_error_m is not None and source_error_m <= SUCCESS_ERROR_M
+                and min_distance_m <= SUCCESS_APPROACH_M)
+
+
 @dataclass(frozen=True)
 class SearchOutcome:
     """What a search did: whether and when it declared the source, how well, and at what cost.
@@ -83,8 +90,7 @@ def run_search(strategy_name: str, leak: Leak, start_xy: XY,
     found = strategy.found and elapsed <= time_cap_s
     estimate = strategy.estimate if found else None
     error = None if estimate is None else float(np.hypot(*(np.asarray(estimate) - source)))
-    success = (found and error is not None and error <= SUCCESS_ERROR_M
-               and min_distance <= SUCCESS_APPROACH_M)
+    success = is_success(found, error, min_distance)
     return SearchOutcome(found=found, found_time_s=elapsed if found else None, estimate=estimate,
                          source_error_m=error, min_distance_to_source_m=min_distance,
                          path_length_m=path_length, targets=tuple(targets), success=success)

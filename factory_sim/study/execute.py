@@ -1,0 +1,147 @@
+"""Running a study's unfinished runs on local worker processes or a Dask cluster.
+
+Both backends keep a bounded number of runs in flight (a few per worker), so a study of a million
+runs costs no more memory than one of a hundred and an interrupted study loses at most the runs
+in flight. Outcomes are stored as they arrive, in whatever order the workers finish: the store is
+keyed by run, so order does not matter to it, and the report reads it in plan order.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+
+from .runs import execute
+from .spec import Run, Study
+from .store import ResultStore
+
+#: runs kept in flight per worker: enough to hide the hand-over, few enough to lose little
+IN_FLIGHT_PER_WORKER = 4
+
+
+class StudyError(ValueError):
+    """A study that cannot be run as asked (a missing extra, an unreachable cluster)."""
+
+
+@dataclass(frozen=True)
+class StudyProgress:
+    """How a study's runs stand after `run_study`."""
+
+    total: int
+    already_stored: int
+    ran: int
+    failed: int
+
+
+def run_study(study: Study, store: ResultStore, *, workers: int | None = None,
+              dask: str | None = None,
+              progress: Callable[[int, int], None] | None = None) -> StudyProgress:
+    """Run every run of `study` that `store` does not hold yet, storing each as it finishes.
+
+    `workers` defaults to every core; `dask` is a scheduler address or "local" for a local
+    cluster of `workers` processes. `progress(done, total)` is called as runs finish.
+    """
+    store.lock()
+    store.begin(study)
+    stored = store.finished_keys()
+    pending = [r for r in study.runs if r.key not in stored]
+    already = len(study.runs) - len(pending)
+    workers = workers or os.cpu_count() or 1
+    counts = {"ran": 0, "failed": 0}
+
+    def finished(run: Run, outcome) -> None:
+        status, payload, wall_s = outcome
+        store.record(run.key, status, payload, wall_s)
+        counts["ran"] += 1
+        counts["failed"] += status != "ok"
+        if progress is not None:
+            progress(already + counts["ran"], len(study.runs))
+
+    if progress is not None:
+        progress(already, len(study.runs))
+    if pending:
+        backend = _run_dask if dask is not None else _run_local
+        backend(study.kind, pending, workers, finished, dask)
+    return StudyProgress(total=len(study.runs), already_stored=already, ran=counts["ran"],
+                         failed=counts["failed"])
+
+
+def _run_local(kind: str, runs: list[Run], workers: int, finished, _address) -> None:
+    context = _context()
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        queue = iter(runs)
+        in_flight = {}
+
+        def top_up() -> None:
+            while len(in_flight) < workers * IN_FLIGHT_PER_WORKER:
+                run = next(queue, None)
+                if run is None:
+                    return
+                in_flight[pool.submit(execute, kind, run.inputs, run.seed)] = run
+
+        top_up()
+        try:
+            while in_flight:
+                done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+                for future in done:
+                    finished(in_flight.pop(future), future.result())
+                top_up()
+        except BaseException:
+            for future in in_flight:
+                future.cancel()
+            raise
+
+
+def _context():
+    """Workers forked from a clean server process that has already imported the simulator:
+    fast to start, and free of the parent's threads and open store."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["factory_sim.study.runs"])
+        return context
+    return multiprocessing.get_context("spawn")
+
+
+def _run_dask(kind: str, runs: list[Run], workers: int, finished, address: str) -> None:
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise StudyError("--dask needs the dask extra: pip install 'factory-sim[dask]'") from None
+    cluster = None
+    try:
+        if address == "local":
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.ERROR)
+            client = Client(cluster)
+        else:
+            client = Client(address, timeout="10s")
+    except (OSError, TimeoutError) as err:
+        raise StudyError(f"--dask: cannot reach the scheduler at {address}: {err}") from None
+    try:
+        slots = max(sum(client.nthreads().values()), 1) * IN_FLIGHT_PER_WORKER
+        queue = iter(runs)
+        by_key = {}
+
+        def submit(pool) -> None:
+            run = next(queue, None)
+            if run is not None:
+                future = client.submit(execute, kind, run.inputs, run.seed,
+                                       key=f"factory-sim-run-{run.key}", pure=False)
+                by_key[future.key] = run
+                pool.add(future)
+
+        pool = as_completed()
+        for _ in range(slots):
+            submit(pool)
+        for future in pool:
+            finished(by_key.pop(future.key), future.result())
+            future.release()
+            submit(pool)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,95 @@
+"""The parameters a study may set for each kind of run, as schemas checked like every config.
+
+Each kind's dataclass mirrors its command's options (`factory-sim round`, `shift`, `patrol`), so a
+study's `fixed:` and `grid:` keys are the option names a user already knows, with `_` for `-`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from factory_sim.competition import check_boxes
+from factory_sim.config.shipped import DEFAULT_AGV, DEFAULT_AMR, DEFAULT_LAYOUT
+from factory_sim.fleet.dispatch import DISPATCH_POLICIES
+from factory_sim.limits import MAX_AGVS, MAX_HOURS
+from factory_sim.planning import PLANNERS
+from factory_sim.search import STRATEGIES
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class RoundParams:
+    """One competition round on a Robot@Factory Lite layout."""
+
+    round: int = field(default=3, metadata={"min": 1, "max": 3})
+    boxes: str | None = None
+    agvs: int = field(default=1, metadata={"min": 1, "max": MAX_AGVS})
+    start: Literal["sw", "ne"] = "sw"
+    rules: Literal["2019", "2022"] = "2019"
+    dispatch: str = "nearest"
+    traffic: Literal["windows", "none"] = "windows"
+    layout: str = DEFAULT_LAYOUT
+    robot: str = DEFAULT_AGV
+
+    def validate(self) -> None:
+        _check_dispatch(self.dispatch)
+        if self.boxes is not None:
+            try:
+                check_boxes(self.round, self.boxes, 4)
+            except ValueError as err:
+                raise ValueError(f"boxes: {str(err).removeprefix('--boxes: ')}") from None
+
+
+@dataclass(frozen=True)
+class ShiftParams:
+    """A fleet working a large floor for hours."""
+
+    agvs: int = field(default=20, metadata={"min": 1, "max": MAX_AGVS})
+    hours: float = field(default=8.0, metadata={"gt": 0, "max": MAX_HOURS})
+    start: str = "sw"
+    dispatch: str = "nearest"
+    traffic: Literal["windows", "none"] = "windows"
+    layout: str = "factory_grid.yaml"
+    robot: str = "factory_agv.yaml"
+
+    def validate(self) -> None:
+        _check_dispatch(self.dispatch)
+
+
+@dataclass(frozen=True)
+class PatrolParams:
+    """A patrol that meets a gas leak. `route` names a route of the study's `routes:`;
+    `noise_scale` multiplies every gas sensor's noise."""
+
+    layout: str = "patrol_factory.yaml"
+    robot: str = DEFAULT_AMR
+    leak: Point | None = None
+    leak_time: float | None = field(default=None, metadata={"min": 0})
+    threshold: float | None = field(default=None, metadata={"min": 0, "max": 100})
+    planner: str = "wastar"
+    search: str = "thesis"
+    max_time: float = field(default=600.0, metadata={"gt": 0, "max": 86400})
+    route: str | None = None
+    noise_scale: float = field(default=1.0, metadata={"min": 0})
+
+    def validate(self) -> None:
+        if self.search not in STRATEGIES:
+            raise ValueError(f"search: unknown strategy {self.search!r}; choose from "
+                             f"{', '.join(sorted(STRATEGIES))}")
+        if self.planner not in PLANNERS:
+            raise ValueError(f"planner: unknown planner {self.planner!r}; choose from "
+                             f"{', '.join(sorted(PLANNERS))}")
+
+
+def _check_dispatch(name: str) -> None:
+    if name not in DISPATCH_POLICIES:
+        raise ValueError(f"dispatch: unknown policy {name!r}; choose from "
+                         f"{', '.join(sorted(DISPATCH_POLICIES))}")
+
+
+#: the kinds of run a study can sweep, with their parameter schemas
+PARAMS = {"round": RoundParams, "shift": ShiftParams, "patrol": PatrolParams}
+#: parameters that name a file, resolved against the study file's folder or the shipped ones
+FILE_PARAMS = {"layout": "layouts", "robot": "robots"}

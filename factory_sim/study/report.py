@@ -1,0 +1,145 @@
+"""A study's results summarised: groups of runs that differ only by their seed, each metric's
+mean with a 95 % interval (Wilson for yes/no outcomes, Student t for numbers), a text table, CSV
+files and, for a fleet study, the fleet size beyond which another AGV stops paying."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from itertools import pairwise
+from pathlib import Path
+from typing import Any
+
+from factory_sim.files import write_atomic
+
+from .stats import format_interval, t_interval, wilson
+from .store import Row
+
+#: the metrics the table shows for each kind of run (the CSV has them all)
+HEADLINE = {
+    "round": ("score", "full_score", "time_s", "collisions"),
+    "shift": ("throughput_per_h", "throughput_per_agv_h", "utilisation", "waiting_s",
+              "collisions"),
+    "patrol": ("detected", "detection_delay_s", "success", "search_time_s",
+               "search_path_length_m", "collisions"),
+}
+#: another AGV "pays" while it adds at least this share of what a lone AGV delivers
+PAYING_SHARE = 0.1
+
+
+@dataclass(frozen=True)
+class Group:
+    """The runs of one point of the sweep."""
+
+    params: dict[str, Any]
+    planned: int
+    ok: int
+    errors: int
+    metrics: dict[str, tuple[float, float, float]]
+
+
+def summarise(rows: Iterable[Row], varied: list[str]) -> list[Group]:
+    """One group per combination of the varied parameters, in the order of the plan."""
+    buckets: dict[str, list[Row]] = {}
+    for row in rows:
+        buckets.setdefault(json.dumps([row.params.get(v) for v in varied]), []).append(row)
+    groups = []
+    for members in buckets.values():
+        done = [r.metrics for r in members if r.status == "ok"]
+        names = list(dict.fromkeys(k for m in done for k in m))
+        metrics = {name: _estimate([m.get(name) for m in done]) for name in names}
+        groups.append(Group(params={v: members[0].params.get(v) for v in varied},
+                            planned=len(members), ok=len(done),
+                            errors=sum(r.status == "error" for r in members), metrics=metrics))
+    return groups
+
+
+def _estimate(values: list) -> tuple[float, float, float]:
+    known = [v for v in values if v is not None]
+    if known and all(isinstance(v, bool) for v in known):
+        return wilson(sum(known), len(known))
+    return t_interval(known)
+
+
+def show(value: Any) -> str:
+    """A parameter value as a table cell: points as X,Y."""
+    if isinstance(value, list | tuple):
+        return ",".join(show(v) for v in value)
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+def table(kind: str, groups: list[Group], varied: list[str]) -> str:
+    """The summary as aligned text: the varied parameters, run counts, headline metrics."""
+    metrics = [m for m in HEADLINE[kind] if any(m in g.metrics for g in groups)]
+    head = [*varied, "runs", *metrics]
+    body = []
+    for g in groups:
+        counts = f"{g.ok}/{g.planned}" + (f" ({g.errors} failed)" if g.errors else "")
+        cells = [show(g.params[v]) for v in varied] + [counts]
+        for m in metrics:
+            est = g.metrics.get(m, (math.nan,) * 3)
+            rate = m in ("detected", "success", "full_score", "finished")
+            cells.append(format_interval(est, 1 if rate else 2, 100 if rate else 1)
+                         + (" %" if rate and not math.isnan(est[0]) else ""))
+        body.append(cells)
+    widths = [max(len(r[i]) for r in [head, *body]) for i in range(len(head))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+             for r in [head, *body]]
+    lines.insert(1, "-" * len(lines[0]))
+    return "\n".join(lines)
+
+
+def fleet_knees(groups: list[Group], varied: list[str],
+                metric: str = "throughput_per_h") -> dict[str, int | None]:
+    """For each combination of the other varied parameters, the AGV count after which one more
+    AGV adds less than `PAYING_SHARE` of a lone AGV's output (None if adding always paid)."""
+    others = [v for v in varied if v != "agvs"]
+    lines: dict[str, list[tuple[int, float]]] = {}
+    for g in groups:
+        if metric in g.metrics and not math.isnan(g.metrics[metric][0]):
+            label = ", ".join(f"{v}={show(g.params[v])}" for v in others)
+            lines.setdefault(label, []).append((g.params["agvs"], g.metrics[metric][0]))
+    knees = {}
+    for label, points in lines.items():
+        points.sort()
+        n0, t0 = points[0]
+        knees[label] = None
+        for (n_a, t_a), (n_b, t_b) in pairwise(points):
+            if (t_b - t_a) / (n_b - n_a) < PAYING_SHARE * t0 / n0:
+                knees[label] = n_a
+                break
+    return knees
+
+
+def write_csvs(folder: Path, rows: list[Row], groups: list[Group],
+               varied: list[str]) -> list[Path]:
+    """runs.csv (one line per planned run) and summary.csv (one per group and metric)."""
+    names = list(dict.fromkeys(k for r in rows if r.metrics for k in r.metrics))
+    params = list(dict.fromkeys(k for r in rows for k in r.params))
+    runs_path, summary_path = folder / "runs.csv", folder / "summary.csv"
+    _write_atomic_csv(runs_path, [
+        ["key", *params, "seed", "repeat", "status", *names, "wall_s", "error"],
+        *([r.key, *(show(r.params.get(p)) for p in params), r.seed, r.repeat,
+           r.status or "pending", *((r.metrics or {}).get(n, "") for n in names),
+           "" if r.wall_s is None else round(r.wall_s, 4), r.error or ""] for r in rows)])
+    _write_atomic_csv(summary_path, [
+        [*varied, "runs", "ok", "failed", "metric", "mean", "ci95_low", "ci95_high"],
+        *([*(show(g.params[v]) for v in varied), g.planned, g.ok, g.errors, name,
+           *(_cell(x) for x in est)] for g in groups for name, est in g.metrics.items())])
+    return [runs_path, summary_path]
+
+
+def _cell(x: float) -> str:
+    return "" if math.isnan(x) else f"{x:.6g}"
+
+
+def _write_atomic_csv(path: Path, rows: Iterable[list]) -> None:
+    text = io.StringIO()
+    csv.writer(text, lineterminator="\n").writerows(rows)
+    write_atomic(path, text.getvalue())

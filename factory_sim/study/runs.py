@@ -1,0 +1,124 @@
+"""Running one run of a study, wherever it runs: a local worker process or a Dask worker.
+
+`execute` is a module-level function of plain data, so it pickles to any worker, and it never
+raises for a run that fails: the failure is its outcome, stored like a result, and the study
+goes on. Each kind reduces its result to a flat dict of numbers (and booleans), the metrics the
+report summarises; wall time is returned beside them, not among them, so the metrics of a run
+are the same wherever and whenever it runs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+import traceback
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from factory_sim.config.shipped import load_amr, load_layout, load_scenario, shipped_path
+from factory_sim.floor import Floor
+from factory_sim.search.harness import is_success
+
+from .params import FILE_PARAMS
+from .spec import file_digest
+
+#: what `execute` returns: ("ok", metrics, wall seconds) or ("error", message, wall seconds)
+Outcome = tuple[str, Any, float]
+
+
+def execute(kind: str, inputs: dict[str, Any], seed: int) -> Outcome:
+    """Run one run and reduce it to its metrics; an exception becomes an "error" outcome."""
+    start = time.perf_counter()
+    try:
+        metrics = RUNNERS[kind](inputs, seed)
+    except Exception as err:   # a failing run is recorded, never fatal to the study
+        where = traceback.extract_tb(err.__traceback__)[-1]
+        message = f"{type(err).__name__}: {err} (at {where.filename}:{where.lineno})"
+        return "error", " ".join(message.splitlines()), time.perf_counter() - start
+    return "ok", metrics, time.perf_counter() - start
+
+
+class RunInputError(ValueError):
+    """A run's file is not on this worker as the study has it."""
+
+
+def local_file(spec: dict[str, str], folder: str) -> str:
+    """The path of a run's file on this machine: where the study found it, or else the shipped
+    file of that name; either must have the study's content (a worker on another machine may
+    have neither)."""
+    for path in (Path(spec["path"]), shipped_path(folder, spec["name"])):
+        if path.is_file() and file_digest(path) == spec["sha256"]:
+            return str(path)
+    raise RunInputError(f"{spec['name']}: this machine has no file with the study's content "
+                        f"(looked at {spec['path']} and the shipped {folder})")
+
+
+@cache
+def _floor(layout: str) -> Floor:
+    """Floors are immutable and costly to build: one per worker and layout."""
+    cfg, source = load_layout(layout)
+    return Floor(cfg, source)
+
+
+def _files(inputs: dict[str, Any]) -> dict[str, Any]:
+    return {k: local_file(v, FILE_PARAMS[k]) if k in FILE_PARAMS else v
+            for k, v in inputs.items()}
+
+
+def _round(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
+    from factory_sim.competition import run_round
+    p = _files(inputs)
+    r = run_round(seed=seed, floor=_floor(p.pop("layout")), **p)
+    return {"score": r.score, "max_score": r.max_score, "full_score": r.score == r.max_score,
+            "finished": r.finished, "time_s": r.time_s, "delivered": r.delivered,
+            "collisions": r.collisions, "deadlocks": r.deadlocks,
+            "distance_m": round(sum(r.distance_m), 4), "events": len(r.event_log)}
+
+
+def _shift(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
+    from factory_sim.shift import run_shift
+    p = _files(inputs)
+    r = run_shift(seed=seed, floor=_floor(p.pop("layout")), **p)
+    return {"delivered": r.delivered, "throughput_per_h": round(r.throughput_per_h, 4),
+            "throughput_per_agv_h": round(r.throughput_per_h / r.agvs, 4),
+            "utilisation": round(float(np.mean(r.utilisation)), 4),
+            "waiting_s": round(float(np.mean(r.waiting_s)), 4),
+            "distance_m": round(float(np.mean(r.distance_m)), 4),
+            "parts_in_system": r.parts_in_system, "collisions": r.collisions,
+            "deadlocks": r.deadlocks, "part_errors": len(r.part_errors)}
+
+
+def _patrol(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
+    from factory_sim.missions.patrol import load_gas_array, run_patrol
+    inputs = _files(inputs)
+    scenario, source = load_scenario(inputs["layout"])
+    if inputs["route"] is not None:
+        scenario = dataclasses.replace(scenario, route=tuple(map(tuple, inputs["route"])))
+    gas = load_gas_array()
+    if inputs["noise_scale"] != 1.0:
+        sensors = tuple(dataclasses.replace(s, noise_std_pct=s.noise_std_pct
+                                            * inputs["noise_scale"]) for s in gas.sensors)
+        gas = dataclasses.replace(gas, sensors=sensors)
+    r = run_patrol(scenario, load_amr(inputs["robot"]), leak=inputs["leak"],
+                   leak_time_s=inputs["leak_time"], threshold=inputs["threshold"],
+                   planner=inputs["planner"], search=inputs["search"], seed=seed,
+                   max_time_s=inputs["max_time"], gas=gas, source=source)
+    delay = None if r.detection_time_s is None else r.detection_time_s - r.leak_time_s
+    search = (None if r.found_time_s is None or r.detection_time_s is None
+              else r.found_time_s - r.detection_time_s)
+    return {"detected": r.detected, "detection_delay_s": _r(delay), "found": r.found,
+            "success": is_success(r.found, r.source_error_m, r.min_distance_to_source_m),
+            "search_time_s": _r(search), "source_error_m": _r(r.source_error_m),
+            "path_length_m": _r(r.path_length_m),
+            "search_path_length_m": _r(r.search_path_length_m) if r.detected else None,
+            "collisions": r.collisions, "replans": r.replans, "sim_time_s": _r(r.sim_time_s)}
+
+
+def _r(value: float | None) -> float | None:
+    return None if value is None else round(float(value), 4)
+
+
+RUNNERS = {"round": _round, "shift": _shift, "patrol": _patrol}

@@ -1,0 +1,376 @@
+"""A study file: what kind of run, which values to sweep, and the list of runs it expands to.
+
+```yaml
+kind: shift                      # round | shift | patrol
+seed: 0                          # the study's seed; every run's seed is derived from it
+repeats: 3                       # each point of the sweep runs this many times
+fixed: {hours: 8}                # parameters every run shares
+grid:                            # the cartesian product of these values
+  agvs: {from: 1, to: 20}        # or a list: [1, 2, 5, 10]
+samples:                         # random draws, crossed with the grid
+  count: 10
+  threshold: {uniform: [20, 40]}
+  leak: free_floor               # a point on the floor outside every obstacle (patrol)
+routes:                          # named working routes for a patrol's `route` parameter
+  aisles: [[1.2, 1.2], [18.8, 1.2], [18.8, 10.8]]
+```
+
+Repeat r of every point gets the same seed (common random numbers), so two AGV counts are
+compared on the same random draws and their difference is not blurred by the draws. A run's key
+is a hash of its kind, every parameter (defaults included, files by content) and its seed: the
+result store finds finished runs by it, so editing a layout or a value redoes exactly the runs
+that change.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import itertools
+import json
+import math
+import os
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from factory_sim.config.build import build, build_field
+from factory_sim.config.shipped import load_scenario, resolve
+from factory_sim.config.yamlsafe import ConfigError, YamlMap, describe, load_yaml
+
+from .params import FILE_PARAMS, PARAMS
+
+HEADER_KEYS = ("kind", "name", "description", "seed", "repeats", "routes")
+TOP_KEYS = (*HEADER_KEYS, "fixed", "grid", "samples")
+MAX_RUNS = 1_000_000
+#: the stream of the study's random numbers that draws its samples (runs have their own seeds)
+SAMPLE_STREAM = 1
+#: sampled leaks are kept this far inside the floor's edge, as the patrol keeps its targets
+FLOOR_MARGIN_M = 0.3
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run of a study. `params` are as the study wrote them (for tables and plots);
+    `inputs` are what the run is given: every parameter, files as resolved paths."""
+
+    index: int
+    key: str
+    params: dict[str, Any]
+    inputs: dict[str, Any]
+    seed: int
+    repeat: int
+
+
+@dataclass(frozen=True)
+class Study:
+    """A study file read and expanded. `varied` names the grid's parameters, which split the
+    runs into groups; `sampled` the drawn ones, over which a group's runs spread like repeats."""
+
+    name: str
+    kind: str
+    description: str
+    source: str
+    varied: tuple[str, ...]
+    sampled: tuple[str, ...]
+    runs: tuple[Run, ...]
+    routes: dict[str, tuple[tuple[float, float], ...]]
+
+    @property
+    def keys(self) -> list[str]:
+        return [r.key for r in self.runs]
+
+
+def load_study(path: str | Path) -> Study:
+    """Read, check and expand a study file; a problem is a one-line `ConfigError`."""
+    tree = load_yaml(path)
+    file = getattr(tree, "file", str(path))
+    if not isinstance(tree, YamlMap):
+        raise ConfigError(f"a study file is a mapping, got {describe(tree)}", file=file)
+    for key in tree:
+        if key not in TOP_KEYS:
+            close = difflib.get_close_matches(str(key), TOP_KEYS, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ConfigError(f"unknown key {key!r}{hint}", file=file, line=tree.lines[key],
+                              field=str(key))
+    head = build(_Header, _submap(tree, HEADER_KEYS))
+    values = _Values(PARAMS[head.kind], file, Path(file).parent, head.routes)
+    fixed = values.fixed(tree.get("fixed"), tree.lines.get("fixed", tree.line))
+    grid = values.grid(tree.get("grid"), tree.lines.get("grid", tree.line), fixed)
+    samples = values.samples(tree.get("samples"), tree.lines.get("samples", tree.line),
+                             fixed, grid, head.seed)
+    n_runs = math.prod(len(v) for v in grid.values()) * max(len(samples), 1) * head.repeats
+    if n_runs > MAX_RUNS:
+        raise ConfigError(f"the study expands to {n_runs:,} runs, more than {MAX_RUNS:,}",
+                          file=file, line=tree.line)
+    seeds = [repeat_seed(head.seed, r) for r in range(head.repeats)]
+    runs: dict[str, Run] = {}   # by key: a sample drawn twice is one run
+    for combo in itertools.product(*grid.values()):
+        for sample in samples or [{}]:
+            params = {**fixed, **dict(zip(grid, combo, strict=True)), **sample}
+            inputs = values.inputs(params)
+            for r, seed in enumerate(seeds):
+                key = run_key(head.kind, inputs, seed)
+                runs.setdefault(key, Run(index=len(runs), key=key, params=params,
+                                         inputs=inputs, seed=seed, repeat=r))
+    return Study(name=head.name or Path(file).stem, kind=head.kind,
+                 description=head.description, source=str(file), varied=tuple(grid),
+                 sampled=tuple(samples[0] if samples else ()),
+                 runs=tuple(runs.values()), routes=head.routes)
+
+
+def repeat_seed(study_seed: int, repeat: int) -> int:
+    """The seed of repeat `repeat`, shared by every point of the sweep."""
+    return int(np.random.SeedSequence([study_seed, repeat]).generate_state(1)[0])
+
+
+def run_key(kind: str, inputs: dict[str, Any], seed: int) -> str:
+    """The identity of a run: its kind, inputs (files by content, not by name or place) and
+    seed."""
+    named = {k: v["sha256"] if k in FILE_PARAMS and v else v for k, v in inputs.items()}
+    text = json.dumps({"kind": kind, "inputs": named, "seed": seed}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def file_input(path: str) -> dict[str, str]:
+    """How a run is given a file: where it is here, its name, and a digest of its content that
+    a worker on another machine checks against the file it finds."""
+    return {"path": path, "name": Path(path).name, "sha256": file_digest(path)}
+
+
+def file_digest(path: str | Path) -> str:
+    """The SHA-256 of a file, read once per version of the file (a study names the same layout
+    in every run)."""
+    info = os.stat(path)
+    return _digest(str(path), info.st_mtime_ns, info.st_size)
+
+
+@cache
+def _digest(path: str, _mtime_ns: int, _size: int) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+@dataclass(frozen=True)
+class _Header:
+    kind: str
+    name: str = ""
+    description: str = ""
+    seed: int = dataclasses.field(default=0, metadata={"min": 0})
+    repeats: int = dataclasses.field(default=1, metadata={"min": 1, "max": 100_000})
+    routes: dict[str, tuple[tuple[float, float], ...]] = dataclasses.field(default_factory=dict)
+
+    def validate(self) -> None:
+        if self.kind not in PARAMS:
+            raise ValueError(f"kind: {self.kind!r} is not a kind of run; choose from "
+                             f"{', '.join(PARAMS)}")
+        for name, points in self.routes.items():
+            if len(points) < 2:
+                raise ValueError(f"routes: route {name!r} needs at least two waypoints")
+
+
+def _submap(tree: YamlMap, keys) -> YamlMap:
+    """The entries of `tree` named in `keys`, keeping their lines."""
+    part = YamlMap(tree.file, tree.line)
+    for k in keys:
+        if k in tree:
+            part[k] = tree[k]
+            part.lines[k] = tree.lines[k]
+    return part
+
+
+class _Values:
+    """Checks each value where it was written and turns parameters into a run's inputs."""
+
+    def __init__(self, schema: type, file: str, folder: Path, routes: dict) -> None:
+        self.schema, self.file, self.folder, self.routes = schema, file, folder, routes
+        self.names = [f.name for f in dataclasses.fields(schema)]
+        self.where: dict[str, tuple[str, int | None]] = {}
+
+    def _error(self, problem: str, line: int | None, field: str) -> ConfigError:
+        return ConfigError(f"{field}: {problem}" if field else problem, file=self.file,
+                           line=line, field=field)
+
+    def _name(self, section: str, key: Any, line: int | None) -> str:
+        if key not in self.names:
+            close = difflib.get_close_matches(str(key), self.names, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise self._error(f"unknown parameter {key!r} for a {self._kind} run{hint}", line,
+                              f"{section}.{key}")
+        if key in self.where:
+            raise self._error(f"{key!r} is already set in {self.where[key][0]}", line,
+                              f"{section}.{key}")
+        self.where[key] = (section, line)
+        return key
+
+    @property
+    def _kind(self) -> str:
+        return next(k for k, v in PARAMS.items() if v is self.schema)
+
+    def _value(self, name: str, value: Any, path: str, line: int | None) -> Any:
+        value = build_field(self.schema, name, value, path=path, file=self.file, line=line)
+        if name == "route" and value is not None and value not in self.routes:
+            known = ", ".join(sorted(self.routes)) or "none are defined"
+            raise self._error(f"route {value!r} is not in the study's routes ({known})", line, path)
+        if name in FILE_PARAMS and value is not None:
+            self._resolve(name, value, path, line)
+        return value
+
+    def _resolve(self, name: str, value: str, path: str, line: int | None) -> str:
+        local = self.folder / value
+        found = local if local.is_file() else resolve(FILE_PARAMS[name], value, "")
+        if not Path(found).is_file():
+            raise self._error(f"no such file {value!r} (looked beside the study and among the "
+                              f"shipped {FILE_PARAMS[name]})", line, path)
+        return str(Path(found).resolve())
+
+    def _mapping(self, section: str, tree: Any, line: int | None) -> YamlMap:
+        if tree is None:
+            return YamlMap(self.file, line)
+        if not isinstance(tree, dict):
+            raise self._error(f"expected a mapping, got {describe(tree)}", line, section)
+        return tree
+
+    def fixed(self, tree: Any, line: int | None) -> dict[str, Any]:
+        tree = self._mapping("fixed", tree, line)
+        return {self._name("fixed", k, tree.lines.get(k)):
+                self._value(k, v, f"fixed.{k}", tree.lines.get(k)) for k, v in tree.items()}
+
+    def grid(self, tree: Any, line: int | None, fixed: dict) -> dict[str, list]:
+        tree = self._mapping("grid", tree, line)
+        grid = {}
+        for key, spec in tree.items():
+            at = tree.lines.get(key)
+            name = self._name("grid", key, at)
+            items = self._grid_items(name, spec, at)
+            grid[name] = []
+            for i, (v, at_i) in enumerate(items):
+                value = self._value(name, v, f"grid.{name}[{i}]", at_i)
+                if value in grid[name]:
+                    raise self._error(f"{show_value(value)} is listed twice", at_i,
+                                      f"grid.{name}[{i}]")
+                grid[name].append(value)
+        self._check_points({**_columns(fixed), **grid}, line)
+        return grid
+
+    def _grid_items(self, name: str, spec: Any, line: int | None) -> list[tuple[Any, int]]:
+        if isinstance(spec, list):
+            if not spec:
+                raise self._error("an empty list of values", line, f"grid.{name}")
+            lines = getattr(spec, "lines", [line] * len(spec))
+            return list(zip(spec, lines, strict=True))
+        if isinstance(spec, dict) and set(spec) <= {"from", "to", "step"} and \
+                {"from", "to"} <= set(spec):
+            return [(v, line) for v in self._range(name, spec, line)]
+        raise self._error("expected a list of values or {from: A, to: B, step: S}, got "
+                          f"{describe(spec)}", line, f"grid.{name}")
+
+    def _range(self, name: str, spec: dict, line: int | None) -> list:
+        lo, hi, step = spec["from"], spec["to"], spec.get("step", 1)
+        numbers = (lo, hi, step)
+        if not all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+                   for v in numbers) or step <= 0 or hi < lo:
+            raise self._error("a range needs numbers from <= to and step > 0", line, f"grid.{name}")
+        count = math.floor((hi - lo) / step + 1e-9) + 1
+        if count > MAX_RUNS:
+            raise self._error(f"the range has {count:,} values", line, f"grid.{name}")
+        if all(isinstance(v, int) for v in numbers):
+            return [lo + i * step for i in range(count)]
+        return [round(lo + i * step, 12) for i in range(count)]
+
+    def samples(self, tree: Any, line: int | None, fixed: dict, grid: dict,
+                study_seed: int) -> list[dict]:
+        if tree is None:
+            return []
+        tree = self._mapping("samples", tree, line)
+        if "count" not in tree:
+            raise self._error("missing required key 'count'", line, "samples.count")
+        count = tree["count"]
+        if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_RUNS:
+            raise self._error(f"must be an integer from 1 to {MAX_RUNS:,}, got {count!r}",
+                              tree.lines["count"], "samples.count")
+        draws = {self._name("samples", k, tree.lines.get(k)): (v, tree.lines.get(k))
+                 for k, v in tree.items() if k != "count"}
+        if not draws:
+            raise self._error("name at least one parameter to draw", line, "samples")
+        rng = np.random.default_rng([study_seed, SAMPLE_STREAM])
+        layouts = grid.get("layout", [fixed.get("layout", getattr(self.schema(), "layout", None))])
+        columns = {name: self._draw(name, spec, at, count, rng, layouts)
+                   for name, (spec, at) in draws.items()}
+        rows = [{name: col[i] for name, col in columns.items()} for i in range(count)]
+        for row in rows:
+            self._check_points({**_columns(fixed), **grid, **_columns(row)}, line)
+        return rows
+
+    def _draw(self, name: str, spec: Any, line: int | None, count: int, rng,
+              layouts: list) -> list:
+        path = f"samples.{name}"
+        if spec == "free_floor":
+            return self._free_floor(name, count, rng, layouts, line)
+        if isinstance(spec, dict) and len(spec) == 1:
+            how, arg = next(iter(spec.items()))
+            if how == "choice" and isinstance(arg, list) and arg:
+                picks = rng.integers(len(arg), size=count)
+                return [self._value(name, arg[int(i)], path, line) for i in picks]
+            if how in ("uniform", "integers") and isinstance(arg, list) and len(arg) == 2 and \
+                    all(isinstance(v, int | float) and not isinstance(v, bool) for v in arg) \
+                    and arg[0] <= arg[1]:
+                lo, hi = arg
+                if how == "uniform":
+                    drawn = [float(v) for v in rng.uniform(lo, hi, size=count)]
+                else:
+                    drawn = [int(v) for v in rng.integers(int(lo), int(hi) + 1, size=count)]
+                return [self._value(name, v, path, line) for v in drawn]
+        raise self._error("expected {uniform: [LOW, HIGH]}, {integers: [LOW, HIGH]}, "
+                          "{choice: [A, B, ...]} or free_floor", line, path)
+
+    def _free_floor(self, name: str, count: int, rng, layouts: list, line: int | None) -> list:
+        """Points uniform over the scenario's floor, outside every obstacle."""
+        path = f"samples.{name}"
+        if self.schema is not PARAMS["patrol"] or name != "leak":
+            raise self._error("free_floor draws a patrol's leak position", line, path)
+        if len(layouts) > 1:
+            raise self._error("free_floor needs one layout, not a grid of them", line, path)
+        scenario, _ = load_scenario(self._resolve("layout", layouts[0], path, line))
+        lo = np.array(scenario.bounds_min) + FLOOR_MARGIN_M
+        hi = np.array(scenario.bounds_max) - FLOOR_MARGIN_M
+        points: list[tuple[float, float]] = []
+        while len(points) < count:
+            x, y = (round(float(v), 3) for v in rng.uniform(lo, hi))
+            if not any(ob.contains((x, y)) for ob in scenario.obstacles):
+                points.append((x, y))
+        return points
+
+    def _check_points(self, columns: dict[str, list], line: int | None) -> None:
+        """Build every combination once, so a cross-field problem is found before any run."""
+        for combo in itertools.product(*columns.values()):
+            params = dict(zip(columns, combo, strict=True))
+            try:
+                self.schema(**params).validate()
+            except ValueError as err:
+                name, _, problem = str(err).partition(": ")
+                section, at = self.where.get(name, ("", line))
+                raise self._error(problem if section else str(err), at,
+                                  f"{section}.{name}" if section else "") from None
+
+    def inputs(self, params: dict[str, Any]) -> dict[str, Any]:
+        """Every parameter of the run, defaults included, files resolved, the route as points."""
+        full = dataclasses.asdict(self.schema(**params))
+        for name in FILE_PARAMS:
+            if full.get(name) is not None:
+                line = self.where.get(name, ("", None))[1]
+                full[name] = file_input(self._resolve(name, full[name], name, line))
+        if full.get("route") is not None:
+            full["route"] = [list(p) for p in self.routes[full["route"]]]
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in full.items()}
+
+
+def _columns(values: dict[str, Any]) -> dict[str, list]:
+    return {k: [v] for k, v in values.items()}
+
+
+def show_value(value: Any) -> str:
+    return repr(list(value)) if isinstance(value, tuple) else repr(value)

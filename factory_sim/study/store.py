@@ -1,0 +1,158 @@
+"""The result store of a study: one SQLite file under the study's output folder.
+
+SQLite, from the standard library, because its transactions are atomic and durable on their own:
+a result is one committed row or nothing, whenever the process dies (SIGKILL included), and
+the file is never left half-written, so resuming is "run what has no row". Write-ahead logging
+lets `factory-sim report` read while a study writes. Only the study's own process writes: workers
+return their outcomes and the main process stores them, one transaction each, so no two writers
+ever meet. A lock file keeps a second study out of the same folder while one runs.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import sqlite3
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from .spec import Study
+
+STORE_NAME = "store.sqlite"
+LOCK_NAME = ".study.lock"
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS plan (key TEXT PRIMARY KEY, idx INTEGER NOT NULL,
+                                 params TEXT NOT NULL, seed INTEGER NOT NULL,
+                                 repeat INTEGER NOT NULL);
+CREATE TABLE IF NOT EXISTS runs (key TEXT PRIMARY KEY,
+                                 status TEXT NOT NULL CHECK (status IN ('ok', 'error')),
+                                 metrics TEXT, error TEXT, wall_s REAL NOT NULL,
+                                 finished_at TEXT NOT NULL);
+"""
+
+
+class StoreError(ValueError):
+    """A result folder that cannot be used: not a store, another study's, or busy."""
+
+
+@dataclass(frozen=True)
+class Row:
+    """A planned run and, once it has run, its outcome (`status` None until then)."""
+
+    key: str
+    index: int
+    params: dict[str, Any]
+    seed: int
+    repeat: int
+    status: str | None
+    metrics: dict[str, Any] | None
+    error: str | None
+    wall_s: float | None
+
+
+class ResultStore:
+    """Open (creating if need be) the store in `folder`."""
+
+    def __init__(self, folder: str | Path, *, create: bool = True) -> None:
+        self.folder = Path(folder)
+        self.path = self.folder / STORE_NAME
+        if self.folder.exists() and not self.folder.is_dir():
+            raise StoreError(f"{self.folder}: is a file, not a folder for results")
+        if not create and not self.path.is_file():
+            raise StoreError(f"{self.folder}: no study results here (no {STORE_NAME})")
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self._lock = None
+        try:
+            self.db = sqlite3.connect(self.path, isolation_level=None)
+            self.db.execute("PRAGMA journal_mode=WAL")
+            self.db.execute("PRAGMA synchronous=NORMAL")
+            self.db.executescript(SCHEMA)
+        except sqlite3.DatabaseError as err:
+            raise StoreError(f"{self.path}: not a result store ({err})") from None
+
+    def close(self) -> None:
+        self.db.close()
+        if self._lock is not None:
+            os.close(self._lock)
+            self._lock = None
+
+    def __enter__(self) -> ResultStore:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def lock(self) -> None:
+        """Hold the folder for this study; the lock dies with the process, however it ends."""
+        fd = os.open(self.folder / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise StoreError(f"{self.folder}: another study is running here") from None
+        self._lock = fd
+
+    def meta(self) -> dict[str, Any]:
+        return {k: json.loads(v) for k, v in self.db.execute("SELECT name, value FROM meta")}
+
+    def begin(self, study: Study) -> None:
+        """Record the study's plan, replacing an earlier plan of the same kind of study.
+
+        Runs of an earlier plan stay stored, so a study edited and run again reuses every run
+        it still has; the report shows the current plan's runs.
+        """
+        old = self.meta().get("kind")
+        if old is not None and old != study.kind:
+            raise StoreError(f"{self.folder}: holds the results of a {old} study; this is a "
+                             f"{study.kind} study (choose another -o)")
+        meta = {"kind": study.kind, "name": study.name, "description": study.description,
+                "source": study.source, "varied": list(study.varied),
+                "sampled": list(study.sampled),
+                "routes": {k: [list(p) for p in v] for k, v in study.routes.items()}}
+        with self._transaction():
+            self.db.execute("DELETE FROM plan")
+            self.db.executemany("INSERT INTO plan VALUES (?, ?, ?, ?, ?)",
+                                [(r.key, r.index, json.dumps(r.params), r.seed, r.repeat)
+                                 for r in study.runs])
+            self.db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
+                                [(k, json.dumps(v)) for k, v in meta.items()])
+
+    def finished_keys(self) -> set[str]:
+        return {k for (k,) in self.db.execute("SELECT key FROM runs")}
+
+    def record(self, key: str, status: str, payload: Any, wall_s: float) -> None:
+        """Store one outcome; a run already stored keeps its first outcome."""
+        metrics, error = (json.dumps(payload), None) if status == "ok" else (None, payload)
+        now = datetime.now(UTC).isoformat(timespec="seconds")
+        with self._transaction():
+            self.db.execute("INSERT OR IGNORE INTO runs VALUES (?, ?, ?, ?, ?, ?)",
+                            (key, status, metrics, error, wall_s, now))
+
+    def rows(self) -> list[Row]:
+        """The current plan in order, each run with its outcome if it has one."""
+        query = ("SELECT p.key, p.idx, p.params, p.seed, p.repeat, r.status, r.metrics, "
+                 "r.error, r.wall_s FROM plan p LEFT JOIN runs r ON r.key = p.key ORDER BY p.idx")
+        return [Row(key, idx, json.loads(params), seed, repeat, status,
+                    None if metrics is None else json.loads(metrics), error, wall_s)
+                for key, idx, params, seed, repeat, status, metrics, error, wall_s
+                in self.db.execute(query)]
+
+    def _transaction(self):
+        return _Transaction(self.db)
+
+
+class _Transaction:
+    """BEGIN ... COMMIT, or ROLLBACK when the block raises."""
+
+    def __init__(self, db: sqlite3.Connection) -> None:
+        self.db = db
+
+    def __enter__(self) -> None:
+        self.db.execute("BEGIN IMMEDIATE")
+
+    def __exit__(self, kind, *rest) -> None:
+        self.db.execute("COMMIT" if kind is None else "ROLLBACK")

@@ -1,0 +1,3 @@
+/* The one place the generated route tables are defined. */
+#define ROUTES_IMPLEMENTATION
+#include "routes.h"
