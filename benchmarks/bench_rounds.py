@@ -13,13 +13,12 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
 import simpy
 
 from factory_sim import run_round
 from factory_sim.competition import ROUND_TYPES, arrangements
 from factory_sim.config.shipped import load_agv, load_layout
-from factory_sim.fleet.operation import FleetRun
+from factory_sim.fleet.operation import FleetRun, SeededGenerator
 from factory_sim.floor import Floor
 from factory_sim.parts import parse_boxes
 
@@ -55,20 +54,22 @@ def main() -> None:
     layout, source = load_layout()
     floor, agv = Floor(layout, source), load_agv()
     boxes = [arrangements(3)[i % 81] for i in range(n)]
+    incoming = [p.name for p in floor.places_of_kind("incoming")]
+    parts = [tuple(zip(incoming, parse_boxes(b), strict=True)) for b in boxes]
 
     def full_rounds():
         for i, b in enumerate(boxes):
             run_round(3, b, 1, seed=i, floor=floor)
 
     def simulate(count=False):
+        """The simulation as `run_round` sets it up, without its checks, scoring and audit."""
         total = 0
-        for i, b in enumerate(boxes):
+        for i, placed in enumerate(parts):
             env = CountingEnvironment() if count else simpy.Environment()
-            run = FleetRun(floor, agv, 1, "sw", np.random.default_rng(i), ROUND_TYPES[3],
+            run = FleetRun(floor, agv, 1, "sw", SeededGenerator(i), ROUND_TYPES[3],
                            layout.processing, env=env)
-            for place, ptype in zip(floor.places_of_kind("incoming"), parse_boxes(b),
-                                    strict=True):
-                run.plant.add_part(ptype, place.name)
+            for place, ptype in placed:
+                run.plant.add_part(ptype, place)
             run.run_until(env.event(), 600.0)
             total += env.steps if count else 0
         return total

@@ -18,8 +18,8 @@ the same seed, until it declares the source or the time cap passes. Per strategy
   error       distance from the declared estimate to the source, over successes (t interval)
 `--noise` repeats everything with each sensor's noise standard deviation (percent of full
 scale) set to each value given; without it the shipped sensors are used.
-Targets: the thesis strategy works as described (success rate >= 80 %); the stronger strategy
-(gradient) beats it on success rate and on path length (lower mean path ratio).
+Targets: the thesis strategy works as described (success rate >= 80 %); a stronger strategy
+(gradient, plume_fit) beats it on success rate and on path length (lower mean path ratio).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Speed of an 8-hour shift of 20 AGVs on the large floor, against bare simpy, in one run.
 
-    python benchmarks/bench_shift.py [--agvs 20] [--hours 8]
+    python benchmarks/bench_shift.py [--agvs 20] [--hours 8] [--repeats 3]
 
 Target: the shift (simulation, scoring and audit) in under 10 s on one core.
 """
@@ -8,9 +8,9 @@ Target: the shift (simulation, scoring and audit) in under 10 s on one core.
 from __future__ import annotations
 
 import argparse
-import time
 
 import simpy
+from bench_rounds import best_of
 
 from factory_sim.config.shipped import load_layout
 from factory_sim.floor import Floor
@@ -21,30 +21,34 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--agvs", type=int, default=20)
     parser.add_argument("--hours", type=float, default=8.0)
+    parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     layout, source = load_layout("factory_grid.yaml")
     floor = Floor(layout, source)
-    t = time.perf_counter()
-    bare_result = run_shift(args.agvs, args.hours, floor=floor, audit=False)
-    t_sim = time.perf_counter() - t
-    t = time.perf_counter()
-    result = run_shift(args.agvs, args.hours, floor=floor)
-    t_full = time.perf_counter() - t
-    events = len(result.event_log)
+    results = {}
 
-    env = simpy.Environment()
+    def shift(audit):
+        results[audit] = run_shift(args.agvs, args.hours, floor=floor, audit=audit)
 
-    def proc():
-        for _ in range(events):
-            yield env.timeout(1.0)
-    env.process(proc())
-    t = time.perf_counter()
-    env.run()
-    t_bare = time.perf_counter() - t
-    assert bare_result.delivered == result.delivered
+    shift(True)
+    events = len(results[True].event_log)
+
+    def bare():
+        env = simpy.Environment()
+
+        def proc():
+            for _ in range(events):
+                yield env.timeout(1.0)
+        env.process(proc())
+        env.run()
+
+    t_sim, t_full, t_bare = best_of(args.repeats, lambda: shift(False), lambda: shift(True),
+                                    bare)
+    result = results[True]
+    assert results[False].delivered == result.delivered
     print(f"{args.agvs} AGVs, {args.hours:g} h shift on {layout.name}: "
           f"{result.delivered} parts, collisions {result.collisions}, "
-          f"deadlocks {result.deadlocks}")
+          f"deadlocks {result.deadlocks}; CPU time, best of {args.repeats}")
     print(f"  shift, simulation only:      {t_sim:6.2f} s")
     print(f"  shift, scored and audited:   {t_full:6.2f} s   target < 10 s")
     print(f"  event records:               {events:8d}")

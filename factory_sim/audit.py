@@ -19,32 +19,38 @@ EPS = 1e-9
 _CROSSINGS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def occupancy(log: list[dict]) -> dict[object, list[tuple[float, float, int]]]:
-    """(resource -> [(start, end, agv)]) rebuilt from enter / move / exit records.
+def occupancy(log) -> tuple[list[tuple[object, float, float, int]], set[int]]:
+    """Every hold of a node or an edge, as (resource, start, end, agv) rebuilt from enter /
+    move / exit records, and the AGVs that entered the field.
 
     An AGV holds a node from its arrival until it reaches the next node (or leaves the field),
-    and an edge (as an unordered pair) from departure until arrival. `log` is in time order.
+    and an edge (as the pair of its nodes in sorted order) from departure until arrival. `log`
+    holds the records as tuples (`results.RECORD_FIELDS`), in time order.
     """
-    intervals = defaultdict(list)
-    at: dict[int, tuple[str, float]] = {}        # agv -> (node, since)
+    holds: list[tuple[object, float, float, int]] = []
+    hold = holds.append
+    at: dict[int, str] = {}         # agv -> the node it is at (or reaches next)
+    since: dict[int, float] = {}    # agv -> when it got there
+    entered: set[int] = set()
     for r in log:
-        kind = r["kind"]
+        kind = r[1]
         if kind == "move":   # by far the most frequent record, so tested first
-            agv, t, node, to, until = r["agv"], r["t"], r["node"], r["to"], r["until"]
-            intervals[frozenset((node, to))].append((t, until, agv))
-            here, since = at.pop(agv)
-            if here != node:
-                raise ValueError(f"t={t:.3f}: AGV {agv} leaves {node} but is at {here}")
-            intervals[here].append((since, until, agv))
-            at[agv] = (to, until)
+            t, _, agv, node, to, until = r
+            if at[agv] != node:
+                raise ValueError(f"t={t:.3f}: AGV {agv} leaves {node} but is at {at[agv]}")
+            hold(((node, to) if node < to else (to, node), t, until, agv))
+            hold((node, since[agv], until, agv))
+            at[agv], since[agv] = to, until
         elif kind == "enter":
-            at[r["agv"]] = (r["node"], r["t"])
+            t, _, agv, node = r
+            at[agv], since[agv] = node, t
+            entered.add(agv)
         elif kind == "exit":
-            node, since = at.pop(r["agv"])
-            intervals[node].append((since, r["t"], r["agv"]))
-    for agv, (node, since) in at.items():
-        intervals[node].append((since, math.inf, agv))
-    return intervals
+            t, _, agv, _ = r
+            hold((at.pop(agv), since.pop(agv), t, agv))
+    for agv, node in at.items():
+        hold((node, since[agv], math.inf, agv))
+    return holds, entered
 
 
 def _overlaps(intervals) -> int:
@@ -63,19 +69,32 @@ def _overlaps(intervals) -> int:
     return count
 
 
-def count_collisions(log: list[dict], floor: Floor) -> int:
-    """Pairs of AGVs found on one node, one edge, or two crossing edges at the same time."""
-    intervals = occupancy(log)
+def count_collisions(log, floor: Floor, until: float = math.inf) -> int:
+    """Pairs of AGVs found on one node, one edge, or two crossing edges at the same time,
+    up to `until`, when the run's clock stopped.
+
+    A move begun before the clock stopped is logged with its arrival, but what the AGV would
+    have done next is not: its last node seems held for ever. Past `until` the log knows nothing,
+    so holds are cut there rather than counted against AGVs that would have moved on.
+    """
+    holds, agvs = occupancy(log)
+    if len(agvs) < 2:
+        return 0   # every pair counted is of two different AGVs
+    intervals = defaultdict(list)
+    for resource, start, end, agv in holds:
+        if start < until - EPS:
+            intervals[resource].append((start, min(end, until), agv))
     same = sum(_overlaps(v) for v in intervals.values() if len(v) > 1)
     crossing = sum(1 for e, f in crossing_edges(floor)
-                   for a0, a1, i in intervals.get(frozenset(e), ())
-                   for b0, b1, j in intervals.get(frozenset(f), ())
+                   for a0, a1, i in intervals.get(e, ())
+                   for b0, b1, j in intervals.get(f, ())
                    if i != j and a0 < b1 - EPS and b0 < a1 - EPS)
     return same + crossing
 
 
 def crossing_edges(floor: Floor) -> list[tuple[tuple[str, str], tuple[str, str]]]:
-    """Edge pairs whose segments cross away from a shared node (a well-built floor has none).
+    """Edge pairs (each edge as its nodes in sorted order) whose segments cross away from a
+    shared node (a well-built floor has none).
 
     Only edges that share a cell of a uniform grid (cells of the median edge length) can cross,
     so large floors are checked in near-linear time rather than pair by pair.
@@ -91,16 +110,17 @@ def crossing_edges(floor: Floor) -> list[tuple[tuple[str, str], tuple[str, str]]
                                math.floor(max(y0, y1) / size) + 1):
                     buckets[i, j].append(k)
         pairs = sorted({pair for ks in buckets.values() for pair in combinations(ks, 2)})
+        key = [(u, v) if u < v else (v, u) for u, v in edges]
         _CROSSINGS[floor] = [
-            (edges[a], edges[b]) for a, b in pairs
+            (key[a], key[b]) for a, b in pairs
             if segments_cross(pos[edges[a][0]], pos[edges[a][1]], pos[edges[b][0]],
                               pos[edges[b][1]])]
     return _CROSSINGS[floor]
 
 
-def part_violations(log: list[dict]) -> list[str]:
-    """Replay part records (in time order); describe every pick, drop or move that loses or
-    copies a part."""
+def part_violations(log) -> list[str]:
+    """Replay part records (tuples, in time order); describe every pick, drop or move that loses
+    or copies a part."""
     where: dict[int, str] = {}          # part -> place, or "agv:<id>" while carried
     holder: dict[str, int] = {}         # place or carrier -> part
     problems = []
@@ -115,20 +135,26 @@ def part_violations(log: list[dict]) -> list[str]:
         where[part] = dst
 
     for r in log:
-        kind, t = r["kind"], r["t"]
+        kind = r[1]
         if kind == "move":
             continue   # most records are moves, which no part takes part in
+        t = r[0]
         if kind == "part":
-            if r["part"] in where or r["place"] in holder:
-                problems.append(f"t={t:.2f}: part {r['part']} created twice or on a full place")
-            where[r["part"]], holder[r["place"]] = r["place"], r["part"]
+            _, _, part, place = r
+            if part in where or place in holder:
+                problems.append(f"t={t:.2f}: part {part} created twice or on a full place")
+            where[part], holder[place] = place, part
         elif kind == "pick":
-            move(r["part"], r["place"], f"agv:{r['agv']}", t)
+            _, _, agv, part, place, _ = r
+            move(part, place, f"agv:{agv}", t)
         elif kind == "drop":
-            move(r["part"], f"agv:{r['agv']}", r["place"], t)
+            _, _, agv, part, place, _, _ = r
+            move(part, f"agv:{agv}", place, t)
         elif kind == "process":
-            move(r["part"], r["input"], r["output"], t)
+            _, _, _, part, src, dst, _ = r
+            move(part, src, dst, t)
         elif kind == "consume":
-            holder.pop(r["place"], None)
-            where[r["part"]] = "consumed"
+            _, _, part, place = r
+            holder.pop(place, None)
+            where[part] = "consumed"
     return problems

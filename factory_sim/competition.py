@@ -8,16 +8,14 @@ from dataclasses import dataclass
 from functools import cache
 from operator import itemgetter
 
-import numpy as np
-
 from factory_sim.audit import count_collisions, part_violations
 from factory_sim.config.layout import DelayConfig, LayoutConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.shipped import load_agv, load_layout
-from factory_sim.fleet.operation import FleetRun
+from factory_sim.fleet.operation import FleetRun, SeededGenerator
 from factory_sim.floor import Floor
 from factory_sim.parts import PLACEMENTS_TO_FINISH, PartType, boxes_text, parse_boxes
-from factory_sim.results import RunResult
+from factory_sim.results import EventLog, RunResult
 
 R, G, B = PartType.RAW, PartType.SEMI, PartType.PROCESSED
 #: the part types each round may contain [rules]
@@ -39,8 +37,11 @@ def arrangements(round_no: int, slots: int = 4) -> list[str]:
     return [a for a in out if round_no != 2 or "G" in a]
 
 
+@cache
 def check_boxes(round_no: int, boxes: str, slots: int) -> tuple[PartType, ...]:
-    """Validate an arrangement against the round's rules; RoundError says what is wrong."""
+    """Validate an arrangement against the round's rules; RoundError says what is wrong.
+
+    Cached: a round simulates in a fraction of a millisecond, and arrangements repeat."""
     if round_no not in ROUND_TYPES:
         raise RoundError(f"round: {round_no} is not a round (use 1, 2 or 3)")
     try:
@@ -115,7 +116,7 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
         raise RoundError(f"--start: {start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")
     incoming = floor.places_of_kind("incoming")
-    rng = np.random.default_rng(seed)
+    rng = SeededGenerator(seed)
     if boxes is None:
         options = arrangements(round, len(incoming)) if round in ROUND_TYPES else []
         boxes = options[int(rng.integers(len(options)))] if options else ""
@@ -128,27 +129,31 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
 
     done = run.env.event()
 
-    def watch():
-        while run.plant.in_outgoing < total:
-            yield run.plant.changed
-        done.succeed()
-    run.env.process(watch())
+    def watch(_event):
+        """Stop the clock once every part is delivered: a callback on every plant change."""
+        if run.plant.in_outgoing >= total:
+            done.succeed()
+        else:
+            run.plant.changed.callbacks.append(watch)
+    run.env.timeout(0).callbacks.append(watch)   # once the AGVs have started
     progressed = run.run_until(done, limit_s)
-    log = sorted(run.log, key=itemgetter("t"))
-    places = floor.places
-    placements = tuple({"part": p["part"], "type": p["type"], "place": p["place"],
-                        "kind_of_place": places[p["place"]].kind, "t": round_time(p["t"]),
-                        "correct": p["correct"]} for p in run.plant.placements)
-    done = run.plant.in_outgoing == total
+    log = sorted(run.log, key=itemgetter(0))
+    kind_of = run.plant.layout.kind_of
+    placements = tuple({"part": part, "type": ptype, "place": place,
+                        "kind_of_place": kind_of[place], "t": round_time(t), "correct": correct}
+                       for t, _, _, part, place, ptype, correct in run.plant.placements)
+    finished = run.plant.in_outgoing == total
     last = max((p["t"] for p in placements), default=0.0)
     return RoundResult(
         round=round, boxes=boxes_text(types), agvs=agvs, rules=rules, seed=seed, start=start,
         score=score(placements, rules), max_score=max_score(types, rules),
         delivered=sum(1 for p in placements if p["correct"] and p["kind_of_place"] == "outgoing"),
-        placements=placements, finished=done,
-        time_s=round_time(last if done else limit_s), collisions=count_collisions(log, floor),
-        deadlocks=0 if progressed else 1, distance_m=tuple(a.distance_m for a in run.agvs),
-        part_errors=tuple(part_violations(log)), event_log=tuple(log))
+        placements=placements, finished=finished,
+        time_s=round_time(last if finished else limit_s),
+        collisions=count_collisions(log, floor, until=run.env.now),
+        deadlocks=0 if progressed or finished else 1,   # a finished round has no work left
+        distance_m=tuple(a.distance_m for a in run.agvs),
+        part_errors=tuple(part_violations(log)), event_log=EventLog(log))
 
 
 def _agv_config(robot: str | None) -> AgvConfig:

@@ -8,6 +8,7 @@ is full never accepts a new part. Part types are hidden until an AGV touches the
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,25 +38,53 @@ def delay_sampler(cfg: DelayConfig, rng: np.random.Generator):
     return lambda: float(rng.exponential(cfg.s)) if cfg.s > 0 else 0.0
 
 
+class PlantLayout:
+    """What a plant needs to know of its floor, worked out once per floor: floors are immutable,
+    and working it out again for every competition round would cost a share of the round."""
+
+    def __init__(self, floor: Floor):
+        self.places = tuple(floor.places)
+        self.kind_of = {name: p.kind for name, p in floor.places.items()}
+        self.machine_at_input = {m.input: m for m in floor.machines}
+        self.machine_at_output = {m.output: m for m in floor.machines}
+        self.machine_names = tuple(m.name for m in floor.machines)
+        #: machine type -> (name, input, output) of each of its lanes, in layout order
+        self.lanes = {t: tuple((m.name, m.input, m.output) for m in floor.machines if m.type == t)
+                      for t in MACHINE_TRANSFORM}
+        self.outgoing = tuple(p.name for p in floor.places_of_kind("outgoing"))
+        self.parking = tuple(p.name for p in floor.places_of_kind("parking"))
+
+
+_LAYOUTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def plant_layout(floor: Floor) -> PlantLayout:
+    """The shared `PlantLayout` of a floor."""
+    layout = _LAYOUTS.get(floor)
+    if layout is None:
+        layout = _LAYOUTS[floor] = PlantLayout(floor)
+    return layout
+
+
 class Plant:
-    """Parts, slots and machine lanes, with the bookings that keep part flow deadlock-free."""
+    """Parts, slots and machine lanes, with the bookings that keep part flow deadlock-free.
+
+    Event records go to `log` as tuples `(t, kind, ...)` laid out as `results.RECORD_FIELDS`.
+    """
 
     def __init__(self, env: simpy.Environment, floor: Floor, rng: np.random.Generator,
-                 log: list[dict], delay: DelayConfig, possible_types: tuple[PartType, ...]):
+                 log: list[tuple], delay: DelayConfig, possible_types: tuple[PartType, ...]):
         self.env, self.floor, self.rng, self.log = env, floor, rng, log
         self.possible_types = possible_types
         self._delay = delay_sampler(delay, rng)
+        layout = self.layout = plant_layout(floor)
         self.parts: list[Part] = []
-        self.contents: dict[str, Part | None] = {name: None for name in floor.places}
+        self.contents: dict[str, Part | None] = dict.fromkeys(layout.places)
         self.waiting: dict[str, Part] = {}   # parts ready to be picked: incoming or finished
-        self.machine_at_input = {m.input: m for m in floor.machines}
-        self.machine_at_output = {m.output: m for m in floor.machines}
-        self.lane_busy: dict[str, int | None] = {m.name: None for m in floor.machines}
-        self._lanes = {t: [m for m in floor.machines if m.type == t] for t in MACHINE_TRANSFORM}
-        self.slot_booked: dict[str, int | None] = {
-            p.name: None for p in floor.places_of_kind("outgoing")}
+        self.lane_busy: dict[str, int | None] = dict.fromkeys(layout.machine_names)
+        self.slot_booked: dict[str, int | None] = dict.fromkeys(layout.outgoing)
         self.claims: dict[str, int] = {}
-        self.placements: list[dict] = []
+        self.placements: list[tuple] = []    # the drop records
         self.in_outgoing = 0
         self.supply: SupplyConfig | None = None
         self.changed = env.event()
@@ -73,15 +102,17 @@ class Plant:
         """Dock places a part of this type may be taken to now, in layout order."""
         machine = NEXT_MACHINE.get(ptype)
         contents, claims = self.contents, self.claims
+        free = []   # loops, not comprehensions: dispatch asks this several times per job
         if machine is None:
-            return [s for s, b in self.slot_booked.items()
-                    if b is None and contents[s] is None and s not in claims]
+            for slot, booked in self.slot_booked.items():
+                if booked is None and contents[slot] is None and slot not in claims:
+                    free.append(slot)
+            return free
         busy = self.lane_busy
-        return [m.input for m in self._lanes[machine] if busy[m.name] is None
-                and contents[m.output] is None and m.input not in claims]
-
-    def any_destination_for_unknown(self) -> bool:
-        return any(self.free_destinations(t) for t in self.possible_types)
+        for name, src, out in self.layout.lanes[machine]:
+            if busy[name] is None and contents[out] is None and src not in claims:
+                free.append(src)
+        return free
 
     # --- changes ---------------------------------------------------------------------------
     def notify(self) -> None:
@@ -95,17 +126,16 @@ class Plant:
         self.parts.append(part)
         self.contents[place] = part
         self.waiting[place] = part
-        self.log.append({"t": self.env.now, "kind": "part", "part": part.id, "place": place})
+        self.log.append((self.env.now, "part", part.id, place))
         return part
 
     def read(self, part: Part, agv: int) -> None:
         part.known = True
-        self.log.append({"t": self.env.now, "kind": "read", "agv": agv, "part": part.id,
-                         "type": part.type.letter})
+        self.log.append((self.env.now, "read", agv, part.id, part.type.letter))
 
     def book(self, part: Part, dest: str) -> None:
         """Reserve a destination for a part before it is picked."""
-        machine = self.machine_at_input.get(dest)
+        machine = self.layout.machine_at_input.get(dest)
         if machine is not None:
             self.lane_busy[machine.name] = part.id
         else:
@@ -117,13 +147,12 @@ class Plant:
         self.contents[place] = None
         del self.waiting[place]
         part.place = None
-        machine = self.machine_at_output.get(place)
+        machine = self.layout.machine_at_output.get(place)
         if machine is not None:
             self.lane_busy[machine.name] = None
-        elif self.supply is not None and self.floor.places[place].kind == "incoming":
+        elif self.supply is not None and self.layout.kind_of[place] == "incoming":
             self.env.process(self._refill(place))
-        self.log.append({"t": self.env.now, "kind": "pick", "agv": agv, "part": part.id,
-                         "place": place, "type": part.type.letter})
+        self.log.append((self.env.now, "pick", agv, part.id, place, part.type.letter))
         self.notify()
         return part
 
@@ -131,14 +160,13 @@ class Plant:
         """An AGV drops `part` at `place`; machines start processing."""
         self.contents[place] = part
         part.place = place
-        machine = self.machine_at_input.get(place)
-        kind = self.floor.places[place].kind
+        machine = self.layout.machine_at_input.get(place)
+        kind = self.layout.kind_of[place]
         if machine is not None:
             correct = MACHINE_TRANSFORM[machine.type][0] == part.type
         else:
             correct = kind == "outgoing" and part.type == PartType.PROCESSED
-        record = {"t": self.env.now, "kind": "drop", "agv": agv, "part": part.id, "place": place,
-                  "type": part.type.letter, "correct": correct}
+        record = (self.env.now, "drop", agv, part.id, place, part.type.letter, correct)
         self.log.append(record)
         self.placements.append(record)
         if kind == "outgoing":
@@ -160,7 +188,7 @@ class Plant:
         self.contents[place] = None
         self.slot_booked[place] = None
         part.place = None
-        self.log.append({"t": self.env.now, "kind": "consume", "part": part.id, "place": place})
+        self.log.append((self.env.now, "consume", part.id, place))
         self.notify()
 
     def _process(self, machine: MachineConfig, part: Part):
@@ -172,7 +200,6 @@ class Plant:
         part.place = machine.output
         if part.type == accepts:
             part.type = makes
-        self.log.append({"t": self.env.now, "kind": "process", "machine": machine.name,
-                         "part": part.id, "input": machine.input, "output": machine.output,
-                         "type": part.type.letter})
+        self.log.append((self.env.now, "process", machine.name, part.id, machine.input,
+                         machine.output, part.type.letter))
         self.notify()

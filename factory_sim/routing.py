@@ -62,6 +62,18 @@ def router_for(floor: Floor, agv: AgvConfig) -> Router:
     return router
 
 
+class _TimesFrom(dict):
+    """destination -> duration of the fastest route from one source, filled in when asked."""
+
+    def __init__(self, router: Router, src: str):
+        super().__init__()
+        self.router, self.src = router, src
+
+    def __missing__(self, dst: str) -> float:
+        time_s = self[dst] = self.router.route(self.src, dst).duration_s
+        return time_s
+
+
 class Router:
     """Turn-aware fastest routes between nodes for one robot type, cached per source."""
 
@@ -70,7 +82,7 @@ class Router:
         self.agv = agv
         self._tree = cache(self._search)
         self.route = cache(self.route)
-        self.time_s = cache(self.time_s)   # asked for every open job whenever an AGV is idle
+        self._times: dict[str, _TimesFrom] = {}
 
     def route(self, src: str, dst: str) -> Route:
         """The fastest route from lane end `src` to node `dst`."""
@@ -87,9 +99,13 @@ class Router:
             state = prev[state]
         return self._timed(tuple(reversed(nodes)))
 
-    def time_s(self, src: str, dst: str) -> float:
-        """Duration of the fastest route, for dispatch decisions."""
-        return self.route(src, dst).duration_s
+    def times_from(self, src: str) -> _TimesFrom:
+        """Durations of the fastest routes from `src`, as a mapping of destinations: dispatch
+        asks for one per open job whenever an AGV is idle."""
+        times = self._times.get(src)
+        if times is None:
+            times = self._times[src] = _TimesFrom(self, src)
+        return times
 
     def _first_edge_m(self, src: str, nxt: str) -> float:
         length = self.floor.length(src, nxt)

@@ -9,16 +9,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from operator import itemgetter
 
-import numpy as np
-
 from factory_sim.audit import count_collisions, part_violations
 from factory_sim.config.layout import SupplyConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.shipped import load_agv, load_layout
-from factory_sim.fleet.operation import FleetRun
+from factory_sim.fleet.operation import FleetRun, SeededGenerator
 from factory_sim.floor import Floor
 from factory_sim.parts import PartType
-from factory_sim.results import RunResult
+from factory_sim.results import EventLog, RunResult
 
 DEFAULT_LAYOUT = "factory_grid.yaml"
 DEFAULT_AGV = "factory_agv.yaml"
@@ -47,6 +45,22 @@ class ShiftResult(RunResult):
     part_errors: tuple[str, ...]
 
 
+def start_shift(floor: Floor, robot: AgvConfig | str | None, agvs: int, start: str, seed: int,
+                dispatch: str = "nearest", traffic: str = "windows") -> FleetRun:
+    """A fleet ready to work `floor` with parts arriving continuously, its clock at zero."""
+    if start not in floor.starts:
+        raise ShiftError(f"--start: {start!r} is not a start area of this layout "
+                         f"(use {' or '.join(floor.starts)})")
+    agv_cfg = robot if isinstance(robot, AgvConfig) else load_agv(robot)
+    types = (PartType.RAW, PartType.SEMI, PartType.PROCESSED)
+    run = FleetRun(floor, agv_cfg, agvs, start, SeededGenerator(seed), types,
+                   floor.layout.processing, dispatch=dispatch, traffic=traffic)
+    run.plant.run_continuously(floor.layout.supply or SupplyConfig())
+    for place in floor.places_of_kind("incoming"):
+        run.plant.add_part(types[int(run.rng.integers(3))], place.name)
+    return run
+
+
 def run_shift(agvs: int = 20, hours: float = 8.0, seed: int = 0, layout=DEFAULT_LAYOUT,
               robot: AgvConfig | str | None = DEFAULT_AGV, start: str = "sw",
               dispatch: str = "nearest", traffic: str = "windows",
@@ -59,19 +73,10 @@ def run_shift(agvs: int = 20, hours: float = 8.0, seed: int = 0, layout=DEFAULT_
     if floor is None:
         cfg, source = load_layout(layout)
         floor = Floor(cfg, source)
-    if start not in floor.starts:
-        raise ShiftError(f"--start: {start!r} is not a start area of this layout "
-                         f"(use {' or '.join(floor.starts)})")
-    agv_cfg = robot if isinstance(robot, AgvConfig) else load_agv(robot)
-    types = (PartType.RAW, PartType.SEMI, PartType.PROCESSED)
-    run = FleetRun(floor, agv_cfg, agvs, start, np.random.default_rng(seed), types,
-                   floor.layout.processing, dispatch=dispatch, traffic=traffic)
-    run.plant.run_continuously(floor.layout.supply or SupplyConfig())
-    for place in floor.places_of_kind("incoming"):
-        run.plant.add_part(types[int(run.rng.integers(3))], place.name)
+    run = start_shift(floor, robot, agvs, start, seed, dispatch, traffic)
     limit = hours * 3600.0
     run.run_until(run.env.event(), limit)
-    log = sorted(run.log, key=itemgetter("t"))
+    log = sorted(run.log, key=itemgetter(0))
     delivered = run.plant.in_outgoing
     in_system = sum(1 for p in run.plant.parts if p.place is not None
                     and floor.places[p.place].kind != "outgoing")
@@ -82,6 +87,6 @@ def run_shift(agvs: int = 20, hours: float = 8.0, seed: int = 0, layout=DEFAULT_
         utilisation=tuple(min(1.0, a.busy_s / limit) for a in run.agvs),
         waiting_s=tuple(a.wait_s for a in run.agvs),
         distance_m=tuple(a.distance_m for a in run.agvs), parts_in_system=in_system,
-        collisions=count_collisions(log, floor) if audit else -1,
+        collisions=count_collisions(log, floor, until=run.env.now) if audit else -1,
         deadlocks=len(run.blocked), part_errors=tuple(part_violations(log)) if audit else (),
-        event_log=tuple(log))
+        event_log=EventLog(log))

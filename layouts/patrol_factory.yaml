@@ -27,3 +27,6 @@ route: [[4.0, 1.2], [10.0, 1.2], [16.0, 1.2], [18.6, 1.4], [18.8, 3.5], [18.6, 5
 leak: [12.0, 8.6]
 leak_time_s: 20.0
 threshold: 30.0
+# AGVs work the hall's guide lines (patrol_factory_lines.yaml) on the patrol's clock and stop
+# where they are when the AMR raises the alarm.
+fleet: {agvs: 6, layout: patrol_factory_lines.yaml, stop_on_alarm: true}

@@ -1,11 +1,12 @@
 """`factory-sim patrol`: the working route, leak detection and the gas search with obstacles."""
 
 import json
+from pathlib import Path
 
 import pytest
 
 from factory_sim.cli import main
-from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.config.shipped import load_amr, load_scenario, shipped_path
 from factory_sim.missions.patrol import run_patrol
 from factory_sim.search import STRATEGIES
 
@@ -76,3 +77,52 @@ def test_same_seed_same_result():
         d.pop("speed_over_real_time")
     assert da == db
     assert (a.trace == b.trace).all()
+
+
+@pytest.fixture(scope="module")
+def fleet_patrols():
+    """The default floor, whose AGVs stop at the alarm, and the same patrol with them working
+    on; cut at 150 s (the alarm comes at about 95 s)."""
+    scenario, source = load_scenario("patrol_factory.yaml")
+    amr = load_amr()
+    return [run_patrol(scenario, amr, max_time_s=150.0, source=source, stop_agvs=stop)
+            for stop in (None, False)]
+
+
+def test_agvs_stop_where_they_are_at_the_alarm(fleet_patrols):
+    stopped, _ = fleet_patrols
+    fleet = stopped.fleet
+    assert stopped.detected and fleet.stop_on_alarm
+    assert fleet.stopped_at_s == pytest.approx(stopped.detection_time_s)
+    records = fleet.event_log.records
+    assert records and max(r[0] for r in records) <= fleet.stopped_at_s + 1e-9
+    assert fleet.until_s == pytest.approx(fleet.stopped_at_s)
+    assert fleet.collisions == 0 and len(fleet.positions) == 6
+    on_floor = [p for p in fleet.positions if p is not None]
+    xs, ys = zip(*(p for line in fleet.floor.layout.lines for p in line.points), strict=True)
+    for x, y in on_floor:   # on the hall's guide lines or their places
+        assert min(xs) - 1.0 <= x <= max(xs) + 1.0 and min(ys) - 1.0 <= y <= max(ys) + 1.0
+
+
+def test_agvs_keep_working_when_asked_and_the_amr_does_the_same(fleet_patrols):
+    stopped, working = fleet_patrols
+    assert working.fleet.stopped_at_s is None and not working.fleet.stop_on_alarm
+    assert max(r[0] for r in working.fleet.event_log.records) > stopped.fleet.stopped_at_s
+    assert working.fleet.until_s == pytest.approx(working.sim_time_s)
+    assert working.fleet.delivered >= stopped.fleet.delivered
+    assert working.fleet.collisions == 0
+    a, b = stopped.to_dict(), working.to_dict()
+    for d in (a, b):
+        for key in ("fleet", "wall_time_s", "speed_over_real_time"):
+            d.pop(key)
+    assert a == b    # the AMR does not see the AGVs: its patrol is the same either way
+
+
+def test_a_bad_fleet_section_is_one_line(tmp_path, capsys):
+    text = (Path(shipped_path("layouts", "patrol_factory.yaml")).read_text()
+            .replace("fleet: {agvs: 6,", "fleet: {agvs: 0,"))
+    bad = tmp_path / "floor.yaml"
+    bad.write_text(text)
+    assert main(["patrol", "--layout", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "fleet.agvs" in err and "must be >= 1" in err and err.count("\n") == 1

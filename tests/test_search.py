@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from factory_sim.config.gas import PlumeConfig
 from factory_sim.search import STRATEGIES, make_strategy, run_search
+from factory_sim.search.plume_fit import fit_log_quadratic
 from factory_sim.search.thesis import COMPASS, ThesisSearch
 from factory_sim.world.plume import Leak, make_plume
 
@@ -37,7 +40,7 @@ def rate(results: list) -> float:
 
 def test_registry_names_both_strategies_and_suggests_on_a_typo():
     """Strategies are chosen by name; a misspelt name fails with the closest match."""
-    assert {"thesis", "gradient"} <= set(STRATEGIES)
+    assert {"thesis", "gradient", "plume_fit"} <= set(STRATEGIES)
     with pytest.raises(ValueError, match="Did you mean 'gradient'"):
         make_strategy("gradeint", np.random.default_rng(0))
 
@@ -55,6 +58,39 @@ def test_thesis_strategy_finds_the_leak_on_the_open_floor():
 def test_gradient_strategy_beats_the_thesis_strategy_when_the_sensor_is_noisy():
     """At 2 % noise the gradient fit averages the noise that misleads Eq. 4.15's pairwise tests."""
     assert rate(outcomes("gradient", 2.0)) > rate(outcomes("thesis", 2.0)) + 0.1
+
+
+def test_plume_fit_finds_the_leak_with_far_fewer_samples():
+    """Fitting the plume's shape needs a handful of samples where climbing needs dozens: at
+    least 85 % successes with under half the thesis strategy's samples, as accurate."""
+    fit, thesis = outcomes("plume_fit", 0.5), outcomes("thesis", 0.5)
+    assert rate(fit) >= 0.85
+    assert np.mean([len(o.targets) for o in fit]) < 0.5 * np.mean([len(o.targets) for o in thesis])
+    errors = [o.source_error_m for o in fit if o.success]
+    assert np.mean(errors) < 0.3
+
+
+@settings(max_examples=100, deadline=None)
+@given(sx=st.floats(-5, 5), sy=st.floats(-5, 5), spread=st.floats(2.0, 40.0),
+       amount=st.floats(5.0, 90.0), seed=st.integers(0, 2**32 - 1))
+def test_log_quadratic_fit_recovers_a_gaussian_plume_source(sx, sy, spread, amount, seed):
+    """Exact readings of A·exp(-r²/L) from scattered points give the source back."""
+    rng = np.random.default_rng(seed)
+    points = np.array([sx, sy]) + rng.uniform(-3.0, 3.0, size=(8, 2))
+    readings = amount * np.exp(-np.sum((points - (sx, sy)) ** 2, axis=1) / spread)
+    keep = (readings > 0.5) & (readings < 99.0)
+    centre = fit_log_quadratic(points, readings)
+    if np.linalg.matrix_rank(np.column_stack((np.ones(keep.sum()), points[keep]))) < 3 \
+            or keep.sum() < 4:
+        return   # too few informative readings: the fit may rightly decline
+    assert centre is not None
+    assert np.hypot(centre[0] - sx, centre[1] - sy) < 1e-6
+
+
+def test_log_quadratic_fit_declines_without_a_cap():
+    """Readings that rise in a straight line have no peak to go to."""
+    points = np.array([[0, 0], [1, 0], [0, 1], [1, 1], [2, 2]], dtype=float)
+    assert fit_log_quadratic(points, 10.0 * np.exp(points.sum(axis=1))) is None
 
 
 def test_thesis_keeps_its_direction_while_the_reading_rises():
@@ -98,7 +134,7 @@ def test_thesis_turns_from_a_diagonal_to_the_opposite_horizontal_on_the_best_sid
     assert target == pytest.approx((2.0, 2.0))           # south: the best is more below than left
 
 
-@pytest.mark.parametrize("name", ["thesis", "gradient"])
+@pytest.mark.parametrize("name", ["thesis", "gradient", "plume_fit"])
 def test_stopping_rule_ends_the_search_on_a_noisy_peak(name):
     """Started at the source, each strategy declares it within a minute rather than circling."""
     out = run_search(name, Leak((5.0, 5.0), 0.0, PLUME), (5.0, 5.0), FLOOR,
@@ -107,7 +143,7 @@ def test_stopping_rule_ends_the_search_on_a_noisy_peak(name):
     assert out.source_error_m < 1.0
 
 
-@pytest.mark.parametrize("name", ["thesis", "gradient"])
+@pytest.mark.parametrize("name", ["thesis", "gradient", "plume_fit"])
 def test_same_seed_gives_the_same_outcome(name):
     """One seed drives the strategy and the noise, so a rerun retraces the same targets."""
     def run(seed: int):

@@ -2,6 +2,7 @@
 
 import pytest
 
+from factory_sim.audit import count_collisions
 from factory_sim.config.shipped import load_layout
 from factory_sim.floor import Floor
 from factory_sim.shift import ShiftError, run_shift
@@ -29,6 +30,24 @@ def test_the_large_floor_has_several_machines_and_two_warehouses_each_way(grid):
 def test_twenty_agvs_work_an_eight_hour_shift_safely(full_shift):
     r = full_shift
     assert r.collisions == 0 and r.deadlocks == 0 and r.part_errors == ()
+
+
+@pytest.mark.parametrize("seed", [2727543821, 2351327623, 4291099476])
+def test_twenty_agvs_are_safe_over_more_seeds(grid, seed):
+    """Seeds of the shipped AGV-count study; the first once showed an AGV still arriving
+    after the shift's end as a collision."""
+    r = run_shift(agvs=20, hours=8, seed=seed, floor=grid)
+    assert r.collisions == 0 and r.deadlocks == 0 and r.part_errors == ()
+
+
+def test_the_audit_stops_where_the_clock_stopped(grid):
+    """Two AGVs whose last logged moves reach one node after the clock stopped: the log cannot
+    say the first would not have moved on, so only holds before the stop are compared; the same
+    arrivals before the stop are a collision."""
+    log = [(0.0, "enter", 0, "a"), (0.0, "enter", 1, "c"),
+           (9.0, "move", 0, "a", "b", 11.0), (9.5, "move", 1, "c", "b", 12.0)]
+    assert count_collisions(log, grid, until=10.0) == 0
+    assert count_collisions(log, grid, until=13.0) >= 1
 
 
 def test_parts_flow_all_shift_long(full_shift):

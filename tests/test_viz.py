@@ -3,7 +3,7 @@
 import math
 
 from factory_sim import run_round
-from factory_sim.viz.animate import Replay
+from factory_sim.replay import Replay
 
 
 def test_replay_puts_each_agv_on_its_route_at_the_logged_times(field):

@@ -12,7 +12,7 @@ from factory_sim.missions.navigate import NavigationError
 from factory_sim.shift import ShiftError
 from factory_sim.study import StoreError, StudyError
 
-from . import floor_cmds, nav_cmds, patrol_cmd, routes_cmd, study_cmd
+from . import floor_cmds, nav_cmds, patrol_cmd, routes_cmd, serve_cmd, study_cmd, udp_cmd
 from .common import Parser, UsageError
 
 USER_ERRORS = (UsageError, RoundError, ShiftError, NavigationError, ConfigError, FloorError,
@@ -28,6 +28,8 @@ def build_parser() -> Parser:
     patrol_cmd.add_parsers(sub)
     study_cmd.add_parsers(sub)
     routes_cmd.add_parsers(sub)
+    udp_cmd.add_parsers(sub)
+    serve_cmd.add_parsers(sub)
     return parser
 
 

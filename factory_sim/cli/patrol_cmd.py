@@ -37,6 +37,9 @@ def add_parsers(sub) -> None:
                    "(default: thesis)")
     p.add_argument("--max-time", metavar="S", type=float, default=600.0,
                    help="simulated time cap in seconds (default 600)")
+    p.add_argument("--keep-agvs-working", action="store_true",
+                   help="the scenario's AGVs keep working after the alarm (by default they "
+                   "stop where they are)")
     p.add_argument("--trace", metavar="FILE.csv",
                    help="write the time series (pose, raw and filtered readings, state)")
     add_common_options(p, "write a PNG of the floor, the gas field, the route and the path")
@@ -61,7 +64,8 @@ def cmd_patrol(args) -> int:
     amr = load_amr(args.robot)
     results = run_patrol(scenario, amr, leak=leak, leak_time_s=args.leak_time,
                          threshold=args.threshold, planner=args.planner, search=args.search,
-                         seed=args.seed, max_time_s=args.max_time, source=source)
+                         seed=args.seed, max_time_s=args.max_time,
+                         stop_agvs=False if args.keep_agvs_working else None, source=source)
     many = isinstance(results, list)
     runs = results if many else [results]
     if args.json:
@@ -97,7 +101,14 @@ def _summary(r, name: str) -> str:
                  "from the leak")
     else:
         text += f"source not found by {d['sim_time_s']:.1f} s"
-    return (text + f"; ends {d['final_distance_to_source_m']:.2f} m from it, driven "
-            f"{d['path_length_m']:.1f} m ({d['search_path_length_m']:.1f} m searching), "
-            f"{d['collisions']} collisions, {d['replans']} replans, "
-            f"{d['speed_over_real_time']:.0f}x real time")
+    text += (f"; ends {d['final_distance_to_source_m']:.2f} m from it, driven "
+             f"{d['path_length_m']:.1f} m ({d['search_path_length_m']:.1f} m searching), "
+             f"{d['collisions']} collisions, {d['replans']} replans, "
+             f"{d['speed_over_real_time']:.0f}x real time")
+    fleet = d["fleet"]
+    if fleet is not None:
+        text += (f"; {fleet['agvs']} AGVs delivered {fleet['delivered']} parts"
+                 + (f" and stopped at the alarm ({fleet['stopped_at_s']:.1f} s)"
+                    if fleet["stopped_at_s"] is not None else ", working on") +
+                 f", {fleet['collisions']} AGV collisions")
+    return text

@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
+from factory_sim.limits import MAX_AGVS
+
 Point = tuple[float, float]
 
 # Shortest side, polygon edge or polygon width accepted: anything thinner is a typo, and the
@@ -59,6 +61,22 @@ class ObstacleConfig:
 
 
 @dataclass(frozen=True)
+class FleetConfig:
+    """AGVs working the floor's guide lines (a floor layout) on the patrol's clock.
+
+    `stop_on_alarm`: when the AMR raises the leak alarm every AGV stops where it is, the
+    factory's emergency stop; off, they keep working through the search.
+    """
+
+    agvs: int = field(metadata={"min": 1, "max": MAX_AGVS})
+    layout: str = "factory_grid.yaml"
+    robot: str = "factory_agv.yaml"
+    start: str = "sw"
+    dispatch: str = "nearest"
+    stop_on_alarm: bool = True
+
+
+@dataclass(frozen=True)
 class ScenarioConfig:
     """A floor with obstacles, a start pose and an optional goal, all in metres.
 
@@ -69,7 +87,8 @@ class ScenarioConfig:
 
     For a patrol (`factory_sim.missions.patrol`): `route` is the working route's waypoints,
     `leak` where a gas leak starts at `leak_time_s` on the simulation clock, and `threshold` the
-    combined filtered gas reading (0-100) at which the robot leaves its route to search.
+    combined filtered gas reading (0-100) at which the robot leaves its route to search; `fleet`
+    the AGVs that work the same hall meanwhile.
     """
 
     name: str
@@ -85,6 +104,7 @@ class ScenarioConfig:
     leak: Point | None = None
     leak_time_s: float = field(default=20.0, metadata={"min": 0})
     threshold: float = 30.0
+    fleet: FleetConfig | None = None
     notes: str = ""
 
     def validate(self) -> None:

@@ -27,83 +27,101 @@ class Agv:
         self.wait_s = 0.0
 
     def process(self):
-        """The AGV's life: take a job, do it, and wait for the plant to change when idle."""
+        """The AGV's life: take a job, do it step by step, and wait for the plant to change when
+        idle.
+
+        Driving is done here rather than in a generator of its own: every edge is a simpy event,
+        and each generator between the clock and this loop would be resumed at every one.
+        """
         run = self.run_
+        env, traffic, route_of = run.env, run.traffic, run.router.route
+        timeout, append, me = env.timeout, run.log.append, self.id
         while True:
-            order, self.order = self.order, None
-            if order is not None and order.source != self.node:
-                run.release(order.dest)   # the AGV has left that dock already
-                order = None
-            job = order or run.assign(self)
+            job = self._next_job()
             if job is None:
                 self.idle = True
                 yield run.plant.changed
                 continue
             self.idle = False
-            began = run.env.now
-            if job.kind == "leave":
-                yield from self.drive(job.dest)
-                run.release(job.dest)
-            else:
-                yield from self.fetch(job)
-            self.busy_s += run.env.now - began
+            began = env.now
+            for step in self._steps(job):
+                if not isinstance(step, str):   # a manoeuvre: stand at the dock that long
+                    yield timeout(step)
+                    continue
+                src = self.node or self.start_node
+                if src == step and self.node is not None:
+                    continue
+                route = route_of(src, step)
+                leaves_field = step == self.start_node
+                while (start := traffic.request(me, route, env.now, not leaves_field)) is None:
+                    run.blocked.add(me)
+                    yield traffic.changed
+                run.blocked.discard(me)
+                now = env.now
+                if start > now:
+                    append((now, "wait", me, src, start))
+                    self.wait_s += start - now
+                    yield timeout(start - now)
+                if self.node is None:
+                    append((start, "enter", me, src))
+                self.node = step   # from here on the AGV stands for its (claimed) destination
+                now = env.now
+                for here, there, depart, arrive in route.legs:
+                    until = start + arrive
+                    append((start + depart, "move", me, here, there, until))
+                    delay = until - now
+                    if delay <= 0.0:
+                        delay = 0.0
+                    yield timeout(delay)
+                    now += delay   # the clock's own sum, so no need to ask it
+                self.distance_m += route.length_m
+                if leaves_field:
+                    append((env.now, "exit", me, step))
+                    self.node = None
+            self.busy_s += env.now - began
 
-    def fetch(self, job: Job):
-        run, env, agv = self.run_, self.run_.env, self.run_.agv
+    def _next_job(self) -> Job | None:
+        """An order given while idle, if it still applies; else whatever dispatch assigns."""
+        run = self.run_
+        order, self.order = self.order, None
+        if order is not None and order.source != self.node:
+            run.release(order.dest)   # the AGV has left that dock already
+            order = None
+        return order or run.assign(self)
+
+    def _steps(self, job: Job):
+        """What a job takes, as it unfolds: a node to drive to, or the seconds of a manoeuvre.
+
+        Each step is taken by `process` before the next is asked for, so what follows a step
+        sees the plant as that step left it.
+        """
+        run, agv, plant = self.run_, self.run_.agv, self.run_.plant
         leave_s = agv.leave_dock_s
-        yield from self.drive(job.source)
-        part = run.plant.contents[job.source]
+        if job.kind == "leave":
+            yield job.dest
+            run.release(job.dest)
+            return
+        yield job.source
+        part = plant.contents[job.source]
         dest = job.dest
         if dest is None:
-            yield env.timeout(agv.rfid_read_s)
-            run.plant.read(part, self.id)
+            yield agv.rfid_read_s
+            plant.read(part, self.id)
             dest = run.book_destination(self, job.source, part)
             if dest is None:    # nowhere to take it yet: leave it, its type is now known
-                yield env.timeout(leave_s)
+                yield leave_s
                 self.distance_m += agv.back_off_m
                 run.release(job.source)
                 return
-        yield env.timeout(agv.magnet_s)
-        self.carrying = run.plant.take(job.source, self.id)
-        yield env.timeout(leave_s)
+        yield agv.magnet_s
+        self.carrying = plant.take(job.source, self.id)
+        yield leave_s
         self.distance_m += agv.back_off_m
         run.release(job.source)
-        yield from self.drive(dest)
-        yield env.timeout(agv.magnet_s)
-        run.plant.put(self.carrying, dest, self.id)
+        yield dest
+        yield agv.magnet_s
+        plant.put(self.carrying, dest, self.id)
         self.carrying = None
-        yield env.timeout(leave_s)
+        yield leave_s
         self.distance_m += agv.back_off_m
         run.release(dest)
-
-    def drive(self, dst: str):
-        """Book the route to `dst` in the traffic manager, then follow it edge by edge."""
-        run, env, log = self.run_, self.run_.env, self.run_.log
-        src = self.node or self.start_node
-        if src == dst and self.node is not None:
-            return
-        route = run.router.route(src, dst)
-        leaves_field = dst == self.start_node
-        while (start := run.traffic.request(self.id, route, env.now, not leaves_field)) is None:
-            run.blocked.add(self.id)
-            yield run.traffic.changed
-        run.blocked.discard(self.id)
-        if start > env.now:
-            log.append({"t": env.now, "kind": "wait", "agv": self.id, "node": src,
-                        "until": start})
-            self.wait_s += start - env.now
-            yield env.timeout(start - env.now)
-        if self.node is None:
-            log.append({"t": start, "kind": "enter", "agv": self.id, "node": src})
-        self.node = dst   # from here on the AGV stands for its destination, which it has claimed
-        me, timeout, append = self.id, env.timeout, log.append
-        for here, there, depart, arrive in route.legs:
-            until = start + arrive
-            append({"t": start + depart, "kind": "move", "agv": me, "node": here, "to": there,
-                    "until": until})
-            delay = until - env.now
-            yield timeout(delay if delay > 0 else 0.0)
-        self.distance_m += route.length_m
-        if leaves_field:
-            log.append({"t": env.now, "kind": "exit", "agv": self.id, "node": dst})
-            self.node = None

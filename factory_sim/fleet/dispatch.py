@@ -7,15 +7,13 @@ class and one registry line.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 from factory_sim.plant import Plant
 from factory_sim.routing import Router
 
 
-@dataclass(frozen=True)
-class Job:
+class Job(NamedTuple):
     """Go to `source`; pick its part and take it to `dest` (None: decide once the type is read).
 
     A job with `kind == "leave"` sends the idle AGV standing at `source` to `dest`, a free
@@ -30,26 +28,36 @@ class Job:
 def open_jobs(plant: Plant, occupied: set[str]) -> list[tuple[str, list[str] | None]]:
     """(source place, candidate destinations) pairs an idle AGV could take now.
 
-    Candidates are None for a part whose type nobody has read yet. Places claimed by a job or
-    occupied by another AGV are left out.
+    Candidates are None for a part whose type nobody has read yet; such a part is offered if a
+    part of any type it might be could go somewhere. Places claimed by a job or occupied by
+    another AGV are left out.
     """
     jobs = []
     free: dict = {}   # part type -> free destinations, worked out once per call
     unread_can_go = None   # whether a part of unknown type could go anywhere, once per call
     claims = plant.claims
+
+    def free_for(ptype):
+        dests = free.get(ptype)
+        if dests is None:
+            dests = free[ptype] = plant.free_destinations(ptype)
+        return dests
+
     for place, part in plant.waiting.items():
         if place in claims or place in occupied:
             continue
         ptype = plant.visible_type(part)
         if ptype is None:
             if unread_can_go is None:
-                unread_can_go = plant.any_destination_for_unknown()
+                unread_can_go = False
+                for t in plant.possible_types:   # a loop, not any(): this runs very often
+                    if free_for(t):
+                        unread_can_go = True
+                        break
             if unread_can_go:
                 jobs.append((place, None))
             continue
-        dests = free.get(ptype)
-        if dests is None:
-            dests = free[ptype] = plant.free_destinations(ptype)
+        dests = free_for(ptype)
         if dests:
             jobs.append((place, dests))
     return jobs
@@ -72,14 +80,25 @@ class Nearest:
     def __init__(self, router: Router):
         self.router = router
 
+    # Both are min() over a few candidates, written as loops: dispatch runs after every job,
+    # and a generator for min() would cost more than the comparisons.
     def pick_job(self, at, jobs):
-        time_s = self.router.time_s
-        return min((time_s(at, source), dests is None, i)
-                   for i, (source, dests) in enumerate(jobs))[2]
+        time_s = self.router.times_from(at)
+        best = None
+        for i, (source, dests) in enumerate(jobs):
+            key = (time_s[source], dests is None, i)
+            if best is None or key < best:
+                best = key
+        return best[2]
 
     def pick_destination(self, at, dests):
-        time_s = self.router.time_s
-        return min((time_s(at, d), d) for d in dests)[1]
+        time_s = self.router.times_from(at)
+        best = None
+        for d in dests:
+            key = (time_s[d], d)
+            if best is None or key < best:
+                best = key
+        return best[1]
 
 
 class InOrder:

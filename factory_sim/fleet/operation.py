@@ -21,23 +21,44 @@ from factory_sim.parts import PartType
 from factory_sim.plant import Part, Plant
 from factory_sim.routing import router_for
 
+_NOWHERE: frozenset[str] = frozenset()   # what the others occupy when there are no others
+
+
+class SeededGenerator:
+    """A run's `numpy.random.Generator`, made from its seed when the run first draws a number.
+
+    Making one takes about as long as simulating a tenth of a competition round, and a round
+    with its boxes given and fixed machine delays draws nothing. The numbers drawn are those of
+    `numpy.random.default_rng(seed)`.
+    """
+
+    def __init__(self, seed: int):
+        self._seed = seed
+        self._rng: np.random.Generator | None = None
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):   # not the generator's (and missing while being unpickled)
+            raise AttributeError(name)
+        if self._rng is None:
+            self._rng = np.random.default_rng(self._seed)
+        return getattr(self._rng, name)
+
 
 class FleetRun:
     """A fleet of AGVs working one floor on one simpy clock."""
 
     def __init__(self, floor: Floor, agv: AgvConfig, n_agvs: int, start: str,
-                 rng: np.random.Generator, possible_types: tuple[PartType, ...],
+                 rng: np.random.Generator | SeededGenerator, possible_types: tuple[PartType, ...],
                  delay: DelayConfig, dispatch: str = "nearest", traffic: str = "windows",
                  headway_s: float = 0.5, env: simpy.Environment | None = None):
         self.env = env or simpy.Environment()   # a caller's clock lets other levels share it
         self.floor, self.agv, self.rng = floor, agv, rng
-        self.log: list[dict] = []
+        self.log: list[tuple] = []   # records as `results.RECORD_FIELDS` lays them out
         self.plant = Plant(self.env, floor, rng, self.log, delay, possible_types)
         self.router = router_for(floor, agv)
         self.traffic = TRAFFIC_POLICIES[traffic](self.env, headway_s)
         self.dispatcher = DISPATCH_POLICIES[dispatch](self.router)
         start_node = floor.starts[start].node
-        self.parking = [p.name for p in floor.places_of_kind("parking")]
         self.blocked: set[int] = set()   # AGVs whose route cannot be booked at any time yet
         self.agvs = [Agv(i, self, start_node) for i in range(n_agvs)]
         for vehicle in self.agvs:
@@ -45,16 +66,17 @@ class FleetRun:
 
     def assign(self, agv: Agv) -> Job | None:
         """Give an idle AGV its next job, claiming its source (and destination, if known)."""
-        occupied = {a.node for a in self.agvs if a is not agv and a.node is not None}
+        occupied = ({a.node for a in self.agvs if a is not agv and a.node is not None}
+                    if len(self.agvs) > 1 else _NOWHERE)
         jobs = open_jobs(self.plant, occupied)
         if not jobs:
             return None
         at = agv.node or agv.start_node
-        source, dests = jobs[self.dispatcher.pick_job(at, jobs)]
+        source, dests = jobs[self.dispatcher.pick_job(at, jobs) if len(jobs) > 1 else 0]
         self.plant.claims[source] = agv.id
         dest = None
         if dests:
-            dest = self.dispatcher.pick_destination(source, dests)
+            dest = self._destination(source, dests)
             self._book(agv, self.plant.contents[source], dest)
         return Job("fetch", source, dest)
 
@@ -63,9 +85,13 @@ class FleetRun:
         dests = self.plant.free_destinations(part.type)
         if not dests:
             return None
-        dest = self.dispatcher.pick_destination(at, dests)
+        dest = self._destination(at, dests)
         self._book(agv, part, dest)
         return dest
+
+    def _destination(self, at: str, dests: list[str]) -> str:
+        """The dispatcher's choice among free destinations; the only one needs no choosing."""
+        return self.dispatcher.pick_destination(at, dests) if len(dests) > 1 else dests[0]
 
     def release(self, place: str) -> None:
         self.plant.claims.pop(place, None)
@@ -81,7 +107,7 @@ class FleetRun:
     def _parking_for(self, agv: Agv) -> str:
         """The soonest-reached free parking place, claimed for `agv`; else its start area."""
         taken = {a.node for a in self.agvs} | set(self.plant.claims)
-        free = [p for p in self.parking if p not in taken]
+        free = [p for p in self.plant.layout.parking if p not in taken]
         if not free:
             return agv.start_node
         best = self.dispatcher.pick_destination(agv.node, free)

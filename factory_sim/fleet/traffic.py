@@ -75,11 +75,12 @@ class WindowTraffic:
 
     def request(self, agv: int, route: Route, now: float, ends_open: bool) -> float | None:
         latest = self.latest
-        for other in list(latest):
-            if other != agv:
+        if len(latest) > 1 or agv not in latest:   # others' routes are not in the table yet
+            for other in [a for a in latest if a != agv]:
                 self._enter(other, latest.pop(other), now)
         windows = route_windows(route, ends_open)
-        start = self._earliest(agv, windows, now)
+        # with nothing entered, nobody else holds anything
+        start = self._earliest(agv, windows, now) if self.table else now
         if start is None:
             return None
         standing = self.standing.pop(agv, None)
@@ -123,8 +124,6 @@ class WindowTraffic:
     def _earliest(self, agv: int, windows, now: float) -> float | None:
         """The earliest t >= now at which none of `windows`, shifted by t, meets another's."""
         table, h = self.table, self.headway_s
-        if not table:
-            return now   # nothing entered: nobody else holds anything
         forbidden = []
         for res, a, b in windows:
             for c, d, other in table.get(res, ()):

@@ -33,7 +33,9 @@ from factory_sim.world.footprint import FootprintChecker
 from factory_sim.world.plume import Leak, field_at, make_plume
 
 from .explore import MapNavigator
+from .fleet_clock import FleetOutcome, SharedFleet
 from .navigate import NavigationError
+from .search_phase import Seeker
 from .working_route import SPACING_M
 
 #: the states of the trace: on the route, driving to a search target, to the estimate, stopped
@@ -81,6 +83,7 @@ class PatrolResult:
     leak: Leak = field(repr=False)
     map_grid: np.ndarray = field(repr=False)
     map_frame: object = field(repr=False)
+    fleet: FleetOutcome | None = field(default=None, repr=False)
 
     @property
     def source_error_m(self) -> float | None:
@@ -109,7 +112,8 @@ class PatrolResult:
                 "targets": len(self.targets), "collisions": self.collisions,
                 "replans": self.replans, "sim_time_s": r(self.sim_time_s),
                 "wall_time_s": r(self.wall_time_s, 3),
-                "speed_over_real_time": r(self.sim_time_s / max(self.wall_time_s, 1e-9), 1)}
+                "speed_over_real_time": r(self.sim_time_s / max(self.wall_time_s, 1e-9), 1),
+                "fleet": None if self.fleet is None else self.fleet.to_dict()}
 
     def trace_csv(self) -> str:
         """The time series as CSV text."""
@@ -129,23 +133,6 @@ def load_gas_array(path=None) -> GasArrayConfig:
 
 def load_lidar(path=None) -> LidarConfig:
     return load_config(LidarConfig, path or shipped_path("robots", "hokuyo_urg04lx.yaml"))
-
-
-def _settled_reading(sensors: GasArray, rows: np.ndarray, n_sensors: int) -> float:
-    """The combined reading of a robot standing still, corrected for the sensors' lag.
-
-    Standing still, each sensor's level follows y(t) = c + (y0 - c)·exp(-t / tau) towards its
-    final value c, so c = y + tau·dy/dt at any instant: the slope is fitted over the samples
-    taken while standing, tau is the rise or the decay constant by the slope's sign.
-    """
-    t = rows[:, 0] - rows[:, 0].mean()
-    filtered = rows[:, 4 + n_sensors:4 + 2 * n_sensors]
-    slope = t @ (filtered - filtered.mean(axis=0)) / (t @ t)
-    taus = np.array([s.rise_tau_s if k > 0 else s.decay_tau_s
-                     for s, k in zip(sensors.config.sensors, slope, strict=True)])
-    fitted_end = filtered.mean(axis=0) + slope * t[-1]
-    final = np.clip(fitted_end + taus * slope, 0.0, 100.0)
-    return sensors.combined(final)
 
 
 def check_leak(scenario: ScenarioConfig, leak, source: str = "<scenario>") -> tuple[float, float]:
@@ -170,19 +157,23 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
                max_time_s: float = 600.0, settle_s: float = SETTLE_S,
                plume: PlumeConfig | None = None,
                gas: GasArrayConfig | None = None, lidar: LidarConfig | None = None,
+               stop_agvs: bool | None = None,
                source: str = "<scenario>") -> PatrolResult | list[PatrolResult]:
     """Patrol `scenario`'s route until a leak is found or `max_time_s` passes.
 
     `leak`, `leak_time_s` and `threshold` default to the scenario's. At each search target the
     robot stands `settle_s` and the strategy gets the reading corrected for the sensors' lag
-    (`_settled_reading`); 0 hands it the filtered reading on arrival. `search="all"` runs every
-    registered strategy on the same scenario and seed and returns their results in a list.
+    (`search_phase.settled_reading`); 0 hands it the filtered reading on arrival.
+    `search="all"` runs every registered strategy on the same scenario and seed and returns
+    their results in a list.
+    A scenario with a `fleet` runs its AGVs on the same clock; `stop_agvs` (default: the
+    scenario's `stop_on_alarm`) stops them where they are when the alarm is raised.
     """
     if search == "all":
         return [run_patrol(scenario, amr, leak=leak, leak_time_s=leak_time_s,
                            threshold=threshold, planner=planner, search=name, seed=seed,
                            max_time_s=max_time_s, settle_s=settle_s, plume=plume, gas=gas,
-                           lidar=lidar,
+                           lidar=lidar, stop_agvs=stop_agvs,
                            source=source) for name in sorted(STRATEGIES)]
     wall_start = time.perf_counter()
     leak_xy = check_leak(scenario, scenario.leak if leak is None else leak, source)
@@ -197,6 +188,8 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
     gas_array_cfg = gas or load_gas_array()
     rng = np.random.default_rng(seed)
     encoder_rng, lidar_rng, gas_rng, strategy_rng = rng.spawn(4)
+    fleet = (None if scenario.fleet is None
+             else SharedFleet(scenario.fleet, seed, source, stop_on_alarm=stop_agvs))
     strategy = make_strategy(search, strategy_rng)
 
     start = (float(scenario.start[0]), float(scenario.start[1]))
@@ -217,25 +210,11 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
 
     n_sensors = len(sensors.names)
     rows = [[0.0, *pose, *([0.0] * (2 * n_sensors)), 0]]
-    targets: list[tuple[float, float]] = []
+    seeker = Seeker(strategy, nav, sensors, lo, hi, settle_s, dt)
     state = "route"
-    detection_time = detection_xy = found_time = None
+    detection_time = detection_xy = None
     search_length = 0.0
     reading = 0.0
-    settled_at: float | None = None
-    settle_steps = max(2, round(settle_s / dt))
-
-    def go_to(target) -> str:
-        if target is None:
-            if not strategy.found or strategy.estimate is None:
-                return "done"
-            target, next_state = strategy.estimate, "approach"
-        else:
-            next_state = "search"
-        goal = tuple(float(v) for v in np.clip(np.asarray(target, dtype=float), lo, hi))
-        targets.append(goal)
-        nav.set_goal(pose, goal)
-        return next_state
 
     max_steps = math.floor(max_time_s / dt + 1e-9)
     steps = 0
@@ -247,27 +226,10 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
                 follower.reset()
                 cmd = follower.command(pose, route_targets)
         else:
-            cmd = nav.command(pose)
-            if cmd is None and state == "approach":
-                found_time = now
-                state = "done"
+            cmd = seeker.command(pose, now, rows, reading)
+            state = seeker.phase
+            if state == "done":
                 break
-            if cmd is None and settle_s > 0 and settled_at is None:
-                settled_at = now + settle_s     # stand still and let the sensors settle
-            if cmd is None and (settled_at is None or now >= settled_at - 1e-9):
-                settled_at = None
-                sample = reading if settle_s <= 0 else _settled_reading(
-                    sensors, np.array(rows[-settle_steps:]), n_sensors)
-                target = strategy.next_target(pose[:2], sample, now)
-                if target is None and strategy.found:
-                    found_time = now
-                state = go_to(target)
-                if state == "done":
-                    break
-                # None when already at the new target: the strategy moves on next step
-                cmd = nav.command(pose)
-                if cmd is None and settle_s > 0:
-                    settled_at = now + settle_s
         if cmd is None:
             wheels = encoders.step(0.0, 0.0, dt)
         else:
@@ -286,24 +248,27 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
         rows.append([now + dt, *pose, *raw, *filtered, STATES.index(state)])
         if state == "route" and reading >= threshold:
             detection_time, detection_xy = now + dt, (float(pose[0]), float(pose[1]))
-            state = go_to(strategy.start(pose[:2], reading, now + dt))
+            if fleet is not None:
+                fleet.alarm(detection_time)
+            seeker.begin(pose, reading, now + dt)
+            state = seeker.phase
 
     if state == "done" and rows[-1][-1] != STATES.index("done"):
         rows[-1][-1] = STATES.index("done")
     trace = np.array(rows, dtype=float)
     xy = trace[:, 1:3]
     dist = np.hypot(*(xy - np.array(leak_xy)).T)
-    found = bool(strategy.found and found_time is not None)
+    found = seeker.found
     return PatrolResult(
         scenario=scenario.name, strategy=search, leak_xy=leak_xy, leak_time_s=leak_time,
         threshold=threshold, detected=detection_time is not None,
         detection_time_s=detection_time, detection_xy=detection_xy, found=found,
-        found_time_s=found_time if found else None,
+        found_time_s=seeker.found_time_s if found else None,
         source_estimate=tuple(strategy.estimate) if found else None,
         final_distance_to_source_m=float(dist[-1]), min_distance_to_source_m=float(dist.min()),
         path_length_m=float(np.hypot(*np.diff(xy, axis=0).T).sum()),
         search_path_length_m=search_length, collisions=checker.collisions,
         replans=nav.replans, sim_time_s=steps * dt,
         wall_time_s=time.perf_counter() - wall_start, sensor_names=sensors.names, trace=trace,
-        route=route, targets=tuple(targets), leak=the_leak, map_grid=nav.grid,
-        map_frame=nav.frame)
+        route=route, targets=tuple(seeker.targets), leak=the_leak, map_grid=nav.grid,
+        map_frame=nav.frame, fleet=None if fleet is None else fleet.outcome(steps * dt))

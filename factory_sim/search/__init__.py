@@ -1,6 +1,6 @@
 """Gas source search: strategies that lead a robot up a plume, and a harness that scores them."""
 
-from . import gradient, thesis
+from . import gradient, plume_fit, thesis
 from .base import STRATEGIES, XY, SearchStrategy, make_strategy, register
 from .harness import SearchOutcome, run_search
 
@@ -11,6 +11,7 @@ __all__ = [
     "SearchStrategy",
     "gradient",
     "make_strategy",
+    "plume_fit",
     "register",
     "run_search",
     "thesis",

@@ -61,3 +61,30 @@ def make_strategy(name: str, rng: np.random.Generator, **params: float) -> Searc
         raise ValueError(f"unknown search strategy {name!r}; choose from "
                          f"{', '.join(sorted(STRATEGIES))}.{hint}") from None
     return factory(rng, **params)
+
+
+class Samples:
+    """The samples a strategy has taken (positions and readings, in order) and the best one."""
+
+    def __init__(self, position_xy: XY, reading: float) -> None:
+        here = np.asarray(position_xy, dtype=float)
+        self.points, self.readings = [here], [float(reading)]
+        self.best_xy, self.best_z = here, float(reading)
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def add(self, position_xy: XY, reading: float) -> bool:
+        """Record a sample; True when it is a new best."""
+        here, z = np.asarray(position_xy, dtype=float), float(reading)
+        self.points.append(here)
+        self.readings.append(z)
+        if z > self.best_z:
+            self.best_xy, self.best_z = here, z
+            return True
+        return False
+
+    def arrays(self, last: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The positions (N, 2) and readings (N,) of the last `last` samples (all by default)."""
+        start = 0 if last is None else -last
+        return np.array(self.points[start:]), np.array(self.readings[start:])

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from .base import XY, register
+from .base import XY, Samples, register
 
 
 def fit_gradient(points: np.ndarray, readings: np.ndarray, x0: np.ndarray) -> np.ndarray:
@@ -70,9 +70,7 @@ class GradientSearch:
         self.estimate: XY | None = None
 
     def start(self, position_xy: XY, reading: float, t: float) -> XY | None:
-        here = np.asarray(position_xy, dtype=float)
-        self._points, self._readings = [here], [float(reading)]
-        self.best_xy, self.best_z = here, float(reading)
+        self.samples = Samples(position_xy, reading)
         self.step_m = self.initial_step_m
         self._since_best = 0
         self._side = 1.0
@@ -86,20 +84,16 @@ class GradientSearch:
         if self.found or self._closing:
             self.found = True
             return None
-        here, z = np.asarray(position_xy, dtype=float), float(reading)
-        self._points.append(here)
-        self._readings.append(z)
-        if z > self.best_z:
-            self.best_xy, self.best_z = here, z
+        here = np.asarray(position_xy, dtype=float)
+        if self.samples.add(position_xy, reading):
             self._since_best = 0
             self.step_m = min(self.step_m * self.grow, self.max_step_m)
         else:
             self._since_best += 1
             self.step_m = max(self.step_m * self.shrink, self.min_step_m)
-        if len(self._points) == 2:
+        if len(self.samples) == 2:
             return self._from_best(self._probe + math.pi / 2)
-        pts, zs = np.array(self._points[-self.window:]), np.array(self._readings[-self.window:])
-        g = fit_gradient(pts, zs, self.best_xy)
+        g = fit_gradient(*self.samples.arrays(self.window), self.samples.best_xy)
         slope = float(np.hypot(*g))
         stalled = self._since_best >= self.patience
         if stalled and (self.step_m <= self.min_step_m or slope < self.flat_per_m):
@@ -118,16 +112,17 @@ class GradientSearch:
         return self._from_best(math.atan2(g[1], g[0]) + self._side * self.zigzag_rad)
 
     def _from_best(self, heading_rad: float) -> XY:
-        target = self.best_xy + self.step_m * np.array((math.cos(heading_rad),
+        target = self.samples.best_xy + self.step_m * np.array((math.cos(heading_rad),
                                                         math.sin(heading_rad)))
         return float(target[0]), float(target[1])
 
     def _peak(self) -> XY | None:
-        pts, zs = np.array(self._points), np.array(self._readings)
-        near = np.hypot(*(pts - self.best_xy).T) <= self.fit_radius_m
-        peak = quadratic_peak(pts[near], zs[near], self.best_xy)
+        pts, zs = self.samples.arrays()
+        best = self.samples.best_xy
+        near = np.hypot(*(pts - best).T) <= self.fit_radius_m
+        peak = quadratic_peak(pts[near], zs[near], best)
         if peak is None:
             return None
         if np.hypot(*peak) > self.fit_radius_m / 2:
-            return float(self.best_xy[0]), float(self.best_xy[1])
-        return float(self.best_xy[0] + peak[0]), float(self.best_xy[1] + peak[1])
+            return float(best[0]), float(best[1])
+        return float(best[0] + peak[0]), float(best[1] + peak[1])

@@ -16,6 +16,18 @@ from factory_sim.world.plume import field_at
 FIELD_CELL_M = 0.05
 
 
+def _draw_fleet(ax, fleet) -> None:
+    """The AGVs' guide lines, faint, and each AGV where it stopped (or was at the end)."""
+    for line in fleet.floor.layout.lines:
+        ax.plot(*zip(*line.points, strict=True), color="white", lw=0.8, alpha=0.5, zorder=1.5)
+    at = [p for p in fleet.positions if p is not None]
+    if at:
+        when = (f"stopped at the alarm, {fleet.stopped_at_s:.1f} s"
+                if fleet.stopped_at_s is not None else f"at {fleet.until_s:.0f} s")
+        ax.plot(*zip(*at, strict=True), "s", color="#e377c2", mec="black", ms=7, zorder=6,
+                label=f"AGVs ({when})")
+
+
 def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
     """One patrol: field colour map, obstacles, route, path coloured by phase, targets."""
     fig = Figure(figsize=(9, 7), dpi=110)
@@ -52,6 +64,8 @@ def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
     if result.source_estimate is not None:
         ax.plot(*result.source_estimate, "x", color="red", ms=10, mew=2, zorder=6,
                 label="declared source")
+    if result.fleet is not None:
+        _draw_fleet(ax, result.fleet)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")

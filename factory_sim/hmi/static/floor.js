@@ -1,0 +1,197 @@
+// The patrol floor to scale: obstacles, the robot's map, the gas field, the route, the driven
+// path, the LIDAR hits, the search and the robot. World y points up; the canvas's down.
+
+export const SENSOR_COLOURS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd"];
+
+export class View2D {
+  // A metres <-> pixels transform that fits `bounds` into the canvas with a margin.
+  constructor(canvas, min, max, margin = 14) {
+    this.canvas = canvas;
+    this.min = min;
+    this.max = max;
+    const w = max[0] - min[0], h = max[1] - min[1];
+    this.scale = Math.min((canvas.width - 2 * margin) / w, (canvas.height - 2 * margin) / h);
+    this.ox = (canvas.width - this.scale * w) / 2;
+    this.oy = (canvas.height - this.scale * h) / 2;
+  }
+  px(x, y) {
+    return [this.ox + (x - this.min[0]) * this.scale,
+            this.canvas.height - this.oy - (y - this.min[1]) * this.scale];
+  }
+  world(event) {
+    const r = this.canvas.getBoundingClientRect();
+    const cx = (event.clientX - r.left) * this.canvas.width / r.width;
+    const cy = (event.clientY - r.top) * this.canvas.height / r.height;
+    return [this.min[0] + (cx - this.ox) / this.scale,
+            this.min[1] + (this.canvas.height - this.oy - cy) / this.scale];
+  }
+  polyline(ctx, points) {
+    ctx.beginPath();
+    points.forEach(([x, y], i) => {
+      const [u, v] = this.px(x, y);
+      if (i === 0) ctx.moveTo(u, v); else ctx.lineTo(u, v);
+    });
+  }
+  // Draw an image whose row 0 is the south edge over the rectangle min..max.
+  image(ctx, img, min, max) {
+    const [u0, v0] = this.px(min[0], max[1]);
+    const [u1, v1] = this.px(max[0], min[1]);
+    ctx.save();
+    ctx.translate(u0, v1);
+    ctx.scale(1, -1);
+    ctx.drawImage(img, 0, 0, u1 - u0, v1 - v0);
+    ctx.restore();
+  }
+}
+
+function bits(b64, count) {
+  const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+  const out = new Uint8Array(count);
+  for (let i = 0; i < count; i++) out[i] = (bytes[i >> 3] >> (7 - (i & 7))) & 1;
+  return out;
+}
+
+// The map message as an image: blocked cells (grown by the robot's radius) pale, hits dark.
+export function mapImage(msg) {
+  const [rows, cols] = msg.shape;
+  const occupied = bits(msg.occupied, rows * cols), blocked = bits(msg.blocked, rows * cols);
+  const canvas = new OffscreenCanvas(cols, rows);
+  const ctx = canvas.getContext("2d");
+  const img = ctx.createImageData(cols, rows);
+  for (let i = 0; i < rows * cols; i++) {
+    const o = 4 * i;
+    if (occupied[i]) img.data.set([120, 20, 20, 230], o);
+    else if (blocked[i]) img.data.set([255, 150, 60, 90], o);
+  }
+  ctx.putImageData(img, 0, 0);
+  const res = msg.resolution_m;
+  return {img: canvas, min: msg.origin,
+          max: [msg.origin[0] + cols * res, msg.origin[1] + rows * res]};
+}
+
+// The gas field message as a heat image (transparent where the concentration is nil).
+export function fieldImage(msg, min, max) {
+  const [rows, cols] = msg.shape;
+  const data = Uint8Array.from(atob(msg.data), (c) => c.charCodeAt(0));
+  const canvas = new OffscreenCanvas(cols, rows);
+  const ctx = canvas.getContext("2d");
+  const img = ctx.createImageData(cols, rows);
+  for (let i = 0; i < rows * cols; i++) {
+    const v = data[i] / 255;
+    img.data.set([255, Math.round(230 * (1 - v)), 0, Math.round(200 * Math.sqrt(v))], 4 * i);
+  }
+  ctx.putImageData(img, 0, 0);
+  return {img: canvas, min, max};
+}
+
+function cross(ctx, view, [x, y], size) {
+  const [u, v] = view.px(x, y);
+  ctx.beginPath();
+  ctx.moveTo(u - size, v); ctx.lineTo(u + size, v);
+  ctx.moveTo(u, v - size); ctx.lineTo(u, v + size);
+  ctx.stroke();
+}
+
+function disc(ctx, view, [x, y], radius, fill, stroke) {
+  const [u, v] = view.px(x, y);
+  ctx.beginPath();
+  ctx.arc(u, v, radius, 0, 2 * Math.PI);
+  if (fill) { ctx.fillStyle = fill; ctx.fill(); }
+  if (stroke) { ctx.strokeStyle = stroke; ctx.stroke(); }
+}
+
+function robot(ctx, view, pose, size, fovDeg, teleop) {
+  const [x, y, th] = pose;
+  const [u, v] = view.px(x, y);
+  const s = view.scale;
+  ctx.save();
+  ctx.translate(u, v);
+  ctx.rotate(-th);
+  if (teleop) {
+    const half = (fovDeg * Math.PI) / 360, reach = 2.5 * s;
+    ctx.beginPath();
+    ctx.moveTo(0, 0);
+    ctx.arc(0, 0, reach, -half, half);
+    ctx.closePath();
+    ctx.fillStyle = "rgba(31, 95, 174, 0.12)";
+    ctx.fill();
+  }
+  const l = size.length_m * s, w = size.width_m * s;
+  ctx.fillStyle = "#1f5fae";
+  ctx.strokeStyle = "#0b2c55";
+  ctx.fillRect(-l / 2, -w / 2, l, w);
+  ctx.strokeRect(-l / 2, -w / 2, l, w);
+  ctx.beginPath();
+  ctx.moveTo(l / 2 + 4, 0); ctx.lineTo(l / 2 - 5, -5); ctx.lineTo(l / 2 - 5, 5);
+  ctx.fillStyle = "#fff";
+  ctx.fill();
+  ctx.restore();
+}
+
+// Draw everything the application knows about the patrol.
+export function drawFloor(canvas, app, show) {
+  const ctx = canvas.getContext("2d");
+  const sc = app.hello.scenario;
+  const view = app.view;
+  ctx.clearRect(0, 0, canvas.width, canvas.height);
+  ctx.fillStyle = "#fafaf7";
+  const [a, b] = view.px(sc.bounds_min[0], sc.bounds_max[1]);
+  const [c, d] = view.px(sc.bounds_max[0], sc.bounds_min[1]);
+  ctx.fillRect(a, b, c - a, d - b);
+  ctx.strokeStyle = "#333";
+  ctx.strokeRect(a, b, c - a, d - b);
+  if (show.field && app.field) view.image(ctx, app.field.img, app.field.min, app.field.max);
+  ctx.fillStyle = "#6b6b6b";
+  for (const ob of sc.obstacles) {
+    view.polyline(ctx, ob);
+    ctx.closePath();
+    ctx.fill();
+  }
+  if (show.map && app.map) view.image(ctx, app.map.img, app.map.min, app.map.max);
+  const st = app.state;
+  if (app.route && app.route.route.length > 1) {
+    const colour = app.route.clear ? "#2ca02c" : "#e07b00";   // orange: runs into an obstacle
+    ctx.strokeStyle = colour;
+    ctx.lineWidth = 2;
+    view.polyline(ctx, app.route.route);
+    ctx.stroke();
+    ctx.lineWidth = 1;
+    for (const p of app.route.route) disc(ctx, view, p, 1.5, colour);
+  }
+  if (app.route) {
+    app.route.waypoints.forEach((p, i) => {
+      disc(ctx, view, p, 6, "rgba(214, 39, 40, 0.25)", "#d62728");
+      const [u, v] = view.px(p[0], p[1]);
+      ctx.fillStyle = "#7a0f10";
+      ctx.font = "11px system-ui";
+      ctx.fillText(String(i + 1), u + 7, v - 7);
+    });
+  }
+  if (app.path.length > 1) {
+    ctx.strokeStyle = "#d62728";
+    ctx.lineWidth = 1.5;
+    view.polyline(ctx, app.path);
+    ctx.stroke();
+    ctx.lineWidth = 1;
+  }
+  if (!st) return;
+  if (show.lidar && app.lidar) {
+    ctx.fillStyle = "rgba(200, 0, 120, 0.8)";
+    for (const [x, y] of app.lidar) {
+      const [u, v] = view.px(x, y);
+      ctx.fillRect(u - 1, v - 1, 2, 2);
+    }
+  }
+  ctx.strokeStyle = "#111";
+  for (const t of st.targets) cross(ctx, view, t, 4);
+  if (st.leak) {
+    disc(ctx, view, st.leak.xy, 7, st.leak.active ? "#e53935" : null, "#e53935");
+  } else if (sc.leak) {
+    ctx.setLineDash([3, 3]);
+    disc(ctx, view, sc.leak, 7, null, "#e53935");
+    ctx.setLineDash([]);
+  }
+  if (st.detection) disc(ctx, view, st.detection.xy, 4, "#ff9800", "#7a4a00");
+  if (st.estimate) disc(ctx, view, st.estimate, 5, "#7a2fa0", "#fff");
+  robot(ctx, view, st.pose, app.hello.robot, app.hello.camera.fov_deg, st.mode === "teleop");
+}

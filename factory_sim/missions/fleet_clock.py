@@ -1,0 +1,90 @@
+"""AGVs on the patrol's clock: a fleet works the hall's guide lines while the AMR patrols, and
+stops where it is when the AMR raises the leak alarm (the factory's emergency stop).
+
+The fleet is the shift's (`shift.start_shift`: parts arriving continuously, the time-windowed
+traffic manager), on its own simpy clock that the patrol advances to its own time. Nothing the
+AGVs do reaches the AMR yet (the AMR does not see them), so the fleet's clock is advanced only
+when the patrol asks where the fleet is: at the alarm and at the end. An AGV halfway along an
+edge when the fleet stops stays there; its position is read from the event log.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from operator import itemgetter
+from pathlib import Path
+
+from factory_sim.audit import count_collisions
+from factory_sim.config.scenario import FleetConfig
+from factory_sim.config.shipped import load_layout
+from factory_sim.floor import Floor
+from factory_sim.replay import Replay
+from factory_sim.results import EventLog
+from factory_sim.shift import start_shift
+
+
+@dataclass(frozen=True)
+class FleetOutcome:
+    """What the fleet did by the time it stopped (or the patrol ended)."""
+
+    layout: str
+    agvs: int
+    stop_on_alarm: bool
+    stopped_at_s: float | None
+    until_s: float
+    delivered: int
+    collisions: int
+    positions: tuple[tuple[float, float] | None, ...]
+    floor: Floor
+    event_log: EventLog
+
+    def to_dict(self) -> dict:
+        return {"layout": Path(self.layout).name, "agvs": self.agvs,
+                "stop_on_alarm": self.stop_on_alarm,
+                "stopped_at_s": None if self.stopped_at_s is None else round(self.stopped_at_s, 3),
+                "delivered": self.delivered, "collisions": self.collisions,
+                "positions": [None if p is None else [round(p[0], 3), round(p[1], 3)]
+                              for p in self.positions]}
+
+
+class SharedFleet:
+    """The fleet of a scenario's `fleet:` section; its layout is looked for beside the scenario
+    file first, then among the shipped layouts."""
+
+    def __init__(self, config: FleetConfig, seed: int, scenario_source: str,
+                 stop_on_alarm: bool | None = None) -> None:
+        local = Path(scenario_source).parent / config.layout
+        cfg, source = load_layout(local if local.is_file() else config.layout)
+        self.floor = Floor(cfg, source)
+        self.config = config
+        self.stop_on_alarm = config.stop_on_alarm if stop_on_alarm is None else stop_on_alarm
+        self.run = start_shift(self.floor, config.robot, config.agvs, config.start, seed,
+                               config.dispatch)
+        self.stopped_at: float | None = None
+
+    def advance(self, t: float) -> None:
+        """Run the fleet's clock to `t`, unless it has stopped."""
+        if self.stopped_at is None and t > self.run.env.now:
+            self.run.env.run(until=t)
+
+    def alarm(self, t: float) -> None:
+        """The leak alarm at `t`: every AGV stops where it is, if the fleet stops on alarms."""
+        self.advance(t)
+        if self.stop_on_alarm:
+            self.stopped_at = t
+
+    def outcome(self, end_s: float) -> FleetOutcome:
+        """The fleet at the patrol's end `end_s` (or where it stopped)."""
+        self.advance(end_s)
+        until = self.run.env.now
+        # An AGV logs a move when it plans it, possibly to start a little later: what would
+        # have begun after the clock stopped did not happen.
+        log = EventLog(sorted((r for r in self.run.log if r[0] <= until), key=itemgetter(0)))
+        replay = Replay(list(log), self.floor)
+        return FleetOutcome(
+            layout=self.floor.source, agvs=self.config.agvs,
+            stop_on_alarm=self.stop_on_alarm, stopped_at_s=self.stopped_at,
+            until_s=until, delivered=self.run.plant.in_outgoing,
+            collisions=count_collisions(log.records, self.floor, until=until),
+            positions=tuple(replay.agv_at(a.id, until) for a in self.run.agvs),
+            floor=self.floor, event_log=log)
