@@ -117,10 +117,7 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
                          f"(use {' or '.join(floor.starts)})")
     incoming = floor.places_of_kind("incoming")
     rng = SeededGenerator(seed)
-    if boxes is None:
-        options = arrangements(round, len(incoming)) if round in ROUND_TYPES else []
-        boxes = options[int(rng.integers(len(options)))] if options else ""
-    types = check_boxes(round, boxes, len(incoming))
+    types = draw_boxes(round, boxes, len(incoming), rng)
     run = FleetRun(floor, agv_cfg, agvs, start, rng, ROUND_TYPES[round],
                    delay or floor.layout.processing, dispatch=dispatch, traffic=traffic)
     for place, ptype in zip(incoming, types, strict=True):
@@ -138,22 +135,39 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
     run.env.timeout(0).callbacks.append(watch)   # once the AGVs have started
     progressed = run.run_until(done, limit_s)
     log = sorted(run.log, key=itemgetter(0))
-    kind_of = run.plant.layout.kind_of
-    placements = tuple({"part": part, "type": ptype, "place": place,
-                        "kind_of_place": kind_of[place], "t": round_time(t), "correct": correct}
-                       for t, _, _, part, place, ptype, correct in run.plant.placements)
-    finished = run.plant.in_outgoing == total
-    last = max((p["t"] for p in placements), default=0.0)
+    scores = score_plant(run.plant, types, rules, limit_s)
     return RoundResult(
-        round=round, boxes=boxes_text(types), agvs=agvs, rules=rules, seed=seed, start=start,
-        score=score(placements, rules), max_score=max_score(types, rules),
-        delivered=sum(1 for p in placements if p["correct"] and p["kind_of_place"] == "outgoing"),
-        placements=placements, finished=finished,
-        time_s=round_time(last if finished else limit_s),
+        round=round, agvs=agvs, rules=rules, seed=seed, start=start, **scores,
         collisions=count_collisions(log, floor, until=run.env.now),
-        deadlocks=0 if progressed or finished else 1,   # a finished round has no work left
+        deadlocks=0 if progressed or scores["finished"] else 1,   # finished: no work left
         distance_m=tuple(a.distance_m for a in run.agvs),
         part_errors=tuple(part_violations(log)), event_log=EventLog(log))
+
+
+def draw_boxes(round_no: int, boxes: str | None, slots: int, rng) -> tuple[PartType, ...]:
+    """The round's parts: `boxes` checked against the rules, or, when None, an arrangement
+    drawn from `rng` among those the round allows."""
+    if boxes is None:
+        options = arrangements(round_no, slots) if round_no in ROUND_TYPES else []
+        boxes = options[int(rng.integers(len(options)))] if options else ""
+    return check_boxes(round_no, boxes, slots)
+
+
+def score_plant(plant, types: tuple[PartType, ...], rules: str, limit_s: float) -> dict:
+    """A round's outcome as the competition scores it, from where its plant put the parts:
+    the fields of `RoundResult` that say what was placed, when and for how many points."""
+    kind_of = plant.layout.kind_of
+    placements = tuple({"part": part, "type": ptype, "place": place,
+                        "kind_of_place": kind_of[place], "t": round_time(t), "correct": correct}
+                       for t, _, _, part, place, ptype, correct in plant.placements)
+    finished = plant.in_outgoing == len(types)
+    last = max((p["t"] for p in placements), default=0.0)
+    return {"boxes": boxes_text(types), "score": score(placements, rules),
+            "max_score": max_score(types, rules),
+            "delivered": sum(1 for p in placements
+                             if p["correct"] and p["kind_of_place"] == "outgoing"),
+            "placements": placements, "finished": finished,
+            "time_s": round_time(last if finished else limit_s)}
 
 
 def _agv_config(robot: str | None) -> AgvConfig:

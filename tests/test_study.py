@@ -201,11 +201,23 @@ def test_a_corrupt_store_is_refused_in_one_line(tmp_path, capsys):
 KILL_STUDY = """\
 kind: shift
 seed: 9
-repeats: 6
-fixed: {hours: 0.5, layout: factory_grid.yaml}
+repeats: 12
+fixed: {hours: 1.0, layout: factory_grid.yaml}
 grid:
   agvs: [1, 2, 3, 4, 5]
 """
+
+
+def stored_count(out: Path) -> int:
+    if not (out / "store.sqlite").exists():
+        return 0
+    db = sqlite3.connect(out / "store.sqlite")
+    try:
+        return db.execute("SELECT count(*) FROM runs").fetchone()[0]
+    except sqlite3.OperationalError:   # the schema is not written yet
+        return 0
+    finally:
+        db.close()
 
 
 def test_sigkill_at_random_moments_then_resume_gives_the_uninterrupted_store(tmp_path):
@@ -216,14 +228,19 @@ def test_sigkill_at_random_moments_then_resume_gives_the_uninterrupted_store(tmp
                "--workers", "2"]
     rng = random.Random(1234)
     kills = 0
-    for _ in range(6):
+    while kills < 5:
+        before = stored_count(out)
         proc = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(0.3, 2.5))
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)   # the study and its workers, mid-write or not
-            kills += 1
+        # once this attempt has stored something, kill it at a random moment soon after
+        while proc.poll() is None and stored_count(out) == before:
+            time.sleep(0.01)
+        time.sleep(rng.uniform(0.0, 0.3))
+        if proc.poll() is not None:
+            break   # it finished first: nothing left to interrupt
+        os.killpg(proc.pid, signal.SIGKILL)   # the study and its workers, mid-write or not
         proc.wait()
+        kills += 1
         db = sqlite3.connect(out / "store.sqlite")
         assert db.execute("PRAGMA integrity_check").fetchone() == ("ok",)
         db.close()

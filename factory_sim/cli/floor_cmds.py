@@ -57,6 +57,9 @@ def add_parsers(sub) -> None:
     r.add_argument("--layout", help="layout YAML (default: the shipped field)")
     r.add_argument("--robot", help="AGV YAML (default: the kit AGV)")
     r.add_argument("--machine-delay", type=str, help="0, fixed:S, uniform:LO,HI or exp:MEAN")
+    r.add_argument("--firmware", metavar="host|avr",
+                   help="drive the kit robot with its firmware in the loop: host (the host "
+                   "build) or avr (the AVR image, emulated); one AGV")
     r.add_argument("--animate", metavar="FILE.gif",
                    help="write an animated GIF of the round (round all: FILE_r1.gif ...)")
     _fleet_options(r, default_agvs=1,
@@ -98,9 +101,12 @@ def cmd_round(args) -> int:
     layout, source = load_layout(args.layout)
     floor = Floor(layout, source)
     delay = parse_delay(args.machine_delay) if args.machine_delay else None
-    results = [run_round(n, args.boxes, args.agvs, args.start, args.rules, args.seed,
-                         robot=args.robot, dispatch=args.dispatch, traffic=args.traffic,
-                         delay=delay, floor=floor) for n in rounds]
+    if args.firmware is not None:
+        results = _rounds_in_the_loop(args, rounds, floor, delay)
+    else:
+        results = [run_round(n, args.boxes, args.agvs, args.start, args.rules, args.seed,
+                             robot=args.robot, dispatch=args.dispatch, traffic=args.traffic,
+                             delay=delay, floor=floor) for n in rounds]
     if args.json:
         out = results[0].to_dict() if len(results) == 1 else {
             "rounds": [r.to_dict() for r in results]}
@@ -111,7 +117,10 @@ def cmd_round(args) -> int:
         lines = [json.dumps({"round": r.round, **e}) for r in results for e in r.event_log]
         write_atomic(args.events, "\n".join(lines) + "\n")
     if args.plot:
-        from factory_sim.viz.floor_plot import plot_round
+        if args.firmware is not None:
+            from factory_sim.hil.track_plot import plot_hil_round as plot_round
+        else:
+            from factory_sim.viz.floor_plot import plot_round
         for r in results:
             path = Path(args.plot)
             if len(results) > 1:
@@ -126,6 +135,25 @@ def cmd_round(args) -> int:
             animate_run(r.event_log, floor, path, title=f"Round {r.round} {r.boxes}, "
                         f"{r.agvs} AGV", progress=progress_bar(f"animating {path.name}"))
     return 0
+
+
+def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
+    """`round --firmware`: the firmware drives the kit robot on the continuous level."""
+    from factory_sim.config.shipped import load_agv
+    from factory_sim.hil.builds import FirmwareMissing, firmware_command
+    from factory_sim.hil.round_loop import run_hil_round
+    if args.agvs != 1:
+        raise UsageError("--firmware: drives one AGV (drop --agvs)")
+    if args.animate:
+        raise UsageError("--animate: not available with --firmware (use --plot)")
+    try:
+        command = firmware_command(args.firmware, args.start)
+    except (FirmwareMissing, ValueError) as err:
+        raise UsageError(str(err)) from None
+    robot = load_agv(args.robot)
+    return [run_hil_round(command, n, args.boxes, args.start, args.rules, args.seed,
+                          floor=floor, robot=robot, delay=delay, firmware=args.firmware)
+            for n in rounds]
 
 
 def cmd_shift(args) -> int:

@@ -11,6 +11,8 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import sys
+import threading
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -97,8 +99,13 @@ def _run_local(kind: str, runs: list[Run], workers: int, finished, _address) -> 
 
 
 def _context():
-    """Workers forked from a clean server process that has already imported the simulator:
-    fast to start, and free of the parent's threads and open store."""
+    """How worker processes start. Forked from this process, which has imported the simulator
+    already, a worker starts in milliseconds rather than the second an import takes; forking is
+    safe only while no other thread runs here (a thread holding a lock at the fork would leave
+    it locked in the worker for ever), so otherwise, and off Linux, workers come from a clean
+    server process that imports the simulator once."""
+    if sys.platform.startswith("linux") and threading.active_count() == 1:
+        return multiprocessing.get_context("fork")
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(["factory_sim.study.runs"])

@@ -7,6 +7,7 @@
 
 #include "config.h"
 #include "hal.h"
+#include "motor.h"
 
 #define TICK_MS 2u   /* Timer2 compare period */
 
@@ -62,9 +63,8 @@ bool hal_read_inputs(agv_inputs_t *in, bool read_part)
 
 static uint8_t pwm_of(int16_t mmps)
 {
-    uint32_t speed = (uint32_t)(mmps < 0 ? -(int32_t)mmps : mmps);
-    uint32_t pwm = speed * 255u / MOTOR_NO_LOAD_MMPS;
-    return (uint8_t)(pwm > 255u ? 255u : pwm);
+    int16_t duty = motor_pwm(mmps);
+    return (uint8_t)(duty < 0 ? -duty : duty);
 }
 
 void hal_write_outputs(const agv_outputs_t *out)

@@ -3,10 +3,13 @@
  * 6 mm spot that lies on black. */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "config.h"
+#include "frames.h"
 #include "interp.h"
 #include "line.h"
+#include "motor.h"
 #include "round.h"
 #include "routes.h"
 
@@ -334,6 +337,54 @@ static void test_every_table_has_a_route_from_the_start_to_each_slot(void)
     CHECK(route_offset[ROUTE_COUNT] == ROUTE_ACTION_BYTES);
 }
 
+static char written[16];
+static unsigned written_len;
+
+static void put(char c)
+{
+    written[written_len++] = c;
+}
+
+/* Feed a string; the number of frames it completes, the last one left in the reader. */
+static unsigned feed(frame_reader_t *r, const char *text)
+{
+    unsigned frames = 0;
+    while (*text) {
+        frames += frame_feed(r, *text++);
+    }
+    return frames;
+}
+
+static void test_frames_are_a_channel_letter_and_eight_hex_digits(void)
+{
+    frame_reader_t r = {0, 0, 0, 0};
+    written_len = 0;
+    frame_write('M', (uint32_t)-200, put);
+    CHECK(written_len == 9 && memcmp(written, "MFFFFFF38", 9) == 0);
+    CHECK(feed(&r, "G0000002A") == 1 && r.channel == 'G' && r.value == 42u && r.dropped == 0);
+    CHECK(feed(&r, "\r\nI00000001 t00000003") == 2 && r.channel == 't' && r.value == 3u);
+    CHECK(r.dropped == 0);
+}
+
+static void test_garbled_and_truncated_frames_are_dropped_and_counted(void)
+{
+    frame_reader_t r = {0, 0, 0, 0};
+    CHECK(feed(&r, "#") == 0 && r.dropped == 1);              /* not a channel */
+    CHECK(feed(&r, "I0000") == 0);
+    CHECK(feed(&r, "G00000005") == 1 && r.dropped == 2);      /* I broken off by G */
+    CHECK(r.channel == 'G' && r.value == 5u);
+    CHECK(feed(&r, "I0a") == 0 && r.dropped == 3);            /* lower-case is not hex */
+    CHECK(feed(&r, "A") == 0 && r.dropped == 4);              /* A-F are digits, not channels */
+    CHECK(feed(&r, "\nG00000006") == 1 && r.value == 6u && r.dropped == 4);
+}
+
+static void test_a_wheel_speed_is_a_signed_pwm_duty(void)
+{
+    CHECK(motor_pwm(0) == 0);
+    CHECK(motor_pwm(200) == 56 && motor_pwm(-200) == -56);
+    CHECK(motor_pwm(900) == 255 && motor_pwm(-2000) == -255);
+}
+
 int main(void)
 {
     test_position_grows_with_the_line_offset_in_every_mode();
@@ -346,6 +397,9 @@ int main(void)
     test_bad_tables_and_lost_lines_stop_with_an_error();
     test_the_round_takes_each_part_where_its_type_goes();
     test_every_table_has_a_route_from_the_start_to_each_slot();
+    test_frames_are_a_channel_letter_and_eight_hex_digits();
+    test_garbled_and_truncated_frames_are_dropped_and_counted();
+    test_a_wheel_speed_is_a_signed_pwm_duty();
     printf("%u passed, %u failed\n", passed, failed);
     return failed ? EXIT_FAILURE : EXIT_SUCCESS;
 }

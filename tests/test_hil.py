@@ -1,0 +1,356 @@
+"""The firmware in the loop: the kit robot at the continuous level, the HiL link, and rounds the
+host build drives."""
+
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+import simpy
+
+from factory_sim.cli import main
+from factory_sim.competition import arrangements, run_round
+from factory_sim.hil import builds
+from factory_sim.hil.kit_robot import STEP_S, KitRobot, WheelErrors
+from factory_sim.hil.line_sensors import SPOT_DIAMETER_M, LineField
+from factory_sim.hil.link import (
+    FirmwareLink,
+    FirmwareOutputs,
+    FrameReader,
+    LinkClosed,
+    decode_reply,
+    frame,
+    sensor_frame,
+)
+from factory_sim.hil.round_loop import run_hil_round
+from factory_sim.hil.shop import Shop
+from factory_sim.parts import PartType
+from factory_sim.plant import Plant
+
+FIRMWARE = Path(__file__).resolve().parents[1] / "firmware"
+REQUIRE_AVR = os.environ.get("FACTORY_SIM_REQUIRE_AVR") == "1"
+needs_host_tools = pytest.mark.skipif(shutil.which("make") is None or shutil.which("cc") is None,
+                                      reason="make and a C compiler (cc) are needed")
+HAVE_SIMAVR = shutil.which("avr-gcc") is not None and Path("/usr/include/simavr").is_dir()
+needs_simavr = pytest.mark.skipif(
+    not HAVE_SIMAVR and not REQUIRE_AVR,
+    reason="avr-gcc and libsimavr are needed (apt-get install gcc-avr avr-libc binutils-avr "
+    "simavr libsimavr-dev libelf-dev); set FACTORY_SIM_REQUIRE_AVR=1 to fail instead")
+
+
+def make(*args) -> None:
+    p = subprocess.run(["make", "--no-print-directory", "-C", str(FIRMWARE), *args],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+@pytest.fixture(scope="module")
+def firmware_dir(tmp_path_factory):
+    """A firmware folder with the HiL host builds of both starts, as `make` lays them out."""
+    root = tmp_path_factory.mktemp("firmware")
+    make("host", f"BUILD={root / 'build'}")
+    make("hil-ne", f"BUILD={root / 'build'}", f"FACTORY_SIM={sys.executable} -m factory_sim.cli")
+    return root
+
+
+def hil(firmware_dir: Path, start: str = "sw") -> list[str]:
+    return [str(builds.host_binary(start, firmware_dir))]
+
+
+# --- the line sensors ----------------------------------------------------------------------
+
+def disc_on_strip(offset_m: float, half_width_m: float, radius_m: float) -> float:
+    """The exact fraction of a disc, its centre `offset_m` from a strip's middle, on the strip."""
+    def below(h):   # area of the disc below the chord at height h
+        h = max(-radius_m, min(radius_m, h))
+        return radius_m ** 2 * math.acos(-h / radius_m) + h * math.sqrt(radius_m ** 2 - h ** 2)
+    return (below(half_width_m - offset_m) - below(-half_width_m - offset_m)) / (
+        math.pi * radius_m ** 2)
+
+
+def test_each_sensor_reads_the_part_of_its_spot_on_the_line(field):
+    """Crossing the 30 mm line sideways, the sampled readings follow the exact disc-on-strip
+    fraction within 3 %; IR1 is the leftmost sensor."""
+    lines = LineField(field.layout)
+    for offset_mm in range(-40, 41, 2):
+        pose = (-0.740 + offset_mm / 1000, -0.17, math.pi / 2)   # on the west line, heading north
+        got = lines.read(pose)
+        for i, f in enumerate(got):
+            lateral = offset_mm / 1000 - 0.016 * (2 - i)   # sensor i sits 16 mm * (2 - i) left
+            want = disc_on_strip(lateral, 0.015, SPOT_DIAMETER_M / 2)
+            assert abs(f - want) <= 0.03, (offset_mm, i, f, want)
+
+
+def test_a_crossing_darkens_every_sensor_and_the_white_floor_none(field):
+    lines = LineField(field.layout)
+    assert lines.read((0.0, -0.070, math.pi / 2)).min() == 1.0   # the bar on the centre cross
+    assert lines.read((-0.6, -0.25, 0.3)).max() == 0.0
+
+
+# --- the robot's body ----------------------------------------------------------------------
+
+def drive_straight(kit_agv, errors, seed, steps=50):
+    robot = KitRobot(kit_agv, (0.0, 0.0, 0.0), errors, np.random.default_rng(seed))
+    for _ in range(steps):
+        robot.move_to(robot.next_pose(56, 56))
+    return robot.pose
+
+
+def test_the_motors_turn_pwm_into_speed_and_slip_loses_some_of_it(kit_agv):
+    """PWM 56 of 255 on a 0.9 m/s motor is 0.198 m/s; 10 % slip covers about 10 % less; the
+    same seed slips the same way."""
+    x, y, _ = drive_straight(kit_agv, WheelErrors(), 0)
+    assert x == pytest.approx(56 / 255 * 0.9 * 50 * STEP_S) and y == 0.0
+    slipped = drive_straight(kit_agv, WheelErrors(slip=0.10), 1)
+    assert 0.85 * x < slipped[0] < 0.95 * x
+    assert slipped == drive_straight(kit_agv, WheelErrors(slip=0.10), 1)
+
+
+def test_a_faster_right_motor_turns_the_robot_left(kit_agv):
+    _, y, theta = drive_straight(kit_agv, WheelErrors(mismatch=0.05), 0)
+    assert y > 0 and theta > 0
+
+
+# --- parts, switch, magnet and reader ------------------------------------------------------
+
+@pytest.fixture
+def shop(field):
+    plant = Plant(simpy.Environment(), field, np.random.default_rng(0), [], field.layout.processing,
+                  (PartType.PROCESSED,))
+    shop = Shop(field, plant)
+    shop.add(plant.add_part(PartType.PROCESSED, "in1"))
+    return shop
+
+
+def approach_in1(kit_agv, shop) -> KitRobot:
+    """Drive north up the in1 stub until something stops the robot."""
+    robot = KitRobot(kit_agv, (-0.740, 0.40, math.pi / 2), WheelErrors(), np.random.default_rng(0))
+    for _ in range(40):
+        shop.move(robot, robot.next_pose(56, 56))
+    return robot
+
+
+def test_the_part_stops_the_robot_closes_the_switch_and_shows_its_tag(kit_agv, shop):
+    robot = approach_in1(kit_agv, shop)
+    # the tools touch the part's face: 30 mm before its centre at y = 0.595
+    assert robot.tool_point()[1] == pytest.approx(0.565, abs=0.001)
+    assert shop.touch(robot)
+    assert shop.tag(robot) == int(PartType.PROCESSED)
+    assert shop.plant.parts[0].known
+
+
+def test_the_magnet_carries_the_part_and_drops_it_where_it_lies(kit_agv, shop):
+    robot = approach_in1(kit_agv, shop)
+    shop.magnet(robot, True)
+    assert shop.where() == {0: None} and shop.plant.contents["in1"] is None
+    for _ in range(20):
+        shop.move(robot, robot.next_pose(-56, -56))
+    assert not shop.touch(robot) and shop.tag(robot) == 0   # the reader sees no other part
+    shop.magnet(robot, False)
+    assert shop.where() == {0: None} and shop.lost == [
+        "part 0 left on the floor at (-0.740, 0.437)"]   # 20 steps of 7.9 mm back
+    assert shop.plant.placements == []
+
+
+def test_a_part_put_back_on_its_place_is_placed_there(kit_agv, shop):
+    robot = approach_in1(kit_agv, shop)
+    shop.magnet(robot, True)
+    shop.magnet(robot, False)
+    assert shop.where() == {0: "in1"} and shop.plant.contents["in1"].id == 0
+    assert not shop.lost
+
+
+# --- the link --------------------------------------------------------------------------------
+
+def test_frames_are_a_letter_and_eight_hex_digits_and_garbage_is_counted():
+    reader = FrameReader()
+    got = reader.feed(b"M000000C8Q" + b"FFFFFF38" + b"\nzz12L00000001#X0000")
+    got += reader.feed(b"0002s00010000\n")
+    assert got == [("M", 200), ("Q", 0xFFFFFF38), ("L", 1), ("X", 2), ("s", 0x10000)]
+    assert reader.dropped == 3   # 'z' broken off by 'z', 'z12' by 'L', '#'
+    assert frame("M", -200) == b"MFFFFFF38"
+    assert sensor_frame([0, 0.25, 1, 0.3, 0], True) == 1 << 31 | 63 << 12 | 19 << 18 | 16 << 6
+
+
+FAKE = """
+import sys, time
+sys.stdout.write("M00000038Q0000zzzz\\n")   # truncated frames, then no state frame
+sys.stdout.flush()
+sys.stdin.readline()
+sys.stdin.readline()
+sys.stdout.write("M00000038Q00000038L00000000X00000000K00000000s02000000\\n")
+sys.stdout.flush()
+sys.stdin.readline()
+"""
+
+
+def test_a_garbled_or_missing_reply_is_counted_and_never_hangs_the_loop():
+    with FirmwareLink([sys.executable, "-c", FAKE], timeout_s=0.5) as link:
+        assert link.exchange([0] * 5, False, 0) is None   # garbage, then silence
+        assert link.timeouts == 1 and link.dropped >= 2
+        out = link.exchange([0] * 5, False, 0)          # the reply to step 2
+        assert (out.left_pwm, out.right_pwm, out.state) == (56, 56, "running")
+        with pytest.raises(LinkClosed):
+            for _ in range(3):
+                link.exchange([0] * 5, False, 0)
+
+
+def test_a_firmware_that_chatters_without_ending_its_reply_is_timed_out():
+    chatter = "import sys\nwhile True: sys.stdout.write('M00000038'); sys.stdout.flush()"
+    with FirmwareLink([sys.executable, "-c", chatter], timeout_s=0.3) as link:
+        assert link.exchange([0] * 5, False, 0) is None and link.timeouts == 1
+
+
+def test_a_firmware_that_stops_reading_is_a_closed_link():
+    with FirmwareLink([sys.executable, "-c", "import time; time.sleep(30)"],
+                      timeout_s=0.3) as link, pytest.raises(LinkClosed):
+        link.send(b" " * 1_000_000)   # more than any pipe holds
+
+
+@needs_host_tools
+def test_the_host_build_drops_garbled_frames_and_keeps_stepping(firmware_dir):
+    """Garbage and a truncated frame cost the firmware frames, not steps; its count comes back
+    in the K frame, and each reply echoes its step's sequence number."""
+    on_line = sensor_frame([0, 0.3, 1, 0.3, 0], False)
+    steps = [frame("I", on_line) + frame("t", 0) + frame("G", 1),
+             b"#garbage# I0000" + frame("I", on_line) + frame("G", 2),
+             frame("I", on_line) + frame("t", 0) + frame("G", 3)]
+    p = subprocess.run(hil(firmware_dir), input=b"\n".join(steps) + b"\n", capture_output=True,
+                       timeout=10, check=True)
+    replies = [dict(FrameReader().feed(line)) for line in p.stdout.splitlines()]
+    assert [r["s"] >> 24 for r in replies] == [1, 2, 3]
+    assert [r["M"] for r in replies] == [56, 56, 56]   # on the line: straight on
+    assert replies[0]["K"] == 0 and replies[1]["K"] > 0 and replies[2]["K"] == replies[1]["K"]
+
+
+# --- rounds in the loop ----------------------------------------------------------------------
+
+def play(job):
+    command, round_no, boxes, start = job
+    r = run_hil_round(command, round_no, boxes, start)
+    return (round_no, boxes, start, r.score, r.max_score, r.finished, r.part_errors,
+            [(p["part"], p["place"], p["type"]) for p in r.placements], r.firmware)
+
+
+#: the places a part of each type is put in on its way, as (place kind, type when put)
+WAYS = {"R": [("machine_input", "R"), ("machine_input", "G"), ("outgoing", "B")],
+        "G": [("machine_input", "G"), ("outgoing", "B")], "B": [("outgoing", "B")]}
+
+
+def good_rounds(jobs, field):
+    with ProcessPoolExecutor(2) as ex:
+        results = list(ex.map(play, jobs))
+    for round_no, boxes, start, got, best, finished, errors, placements, fw in results:
+        what = (round_no, boxes, start)
+        assert (got, finished, errors) == (best, True, ()), (*what, fw)
+        # each part goes its type's way, once, and the parts fill the outgoing slots in order
+        for part, letter in enumerate(boxes):
+            assert [(field.places[place].kind, t) for p, place, t in placements
+                    if p == part] == WAYS[letter], what
+        assert [place for _, place, _ in placements if place.startswith("out")] == [
+            "out1", "out2", "out3", "out4"], what
+        assert fw["frames_dropped"] == fw["frames_dropped_by_firmware"] == fw["timeouts"] == 0
+    return results
+
+
+@needs_host_tools
+def test_the_host_build_wins_every_round_from_the_sw_start(firmware_dir, field):
+    """Driven by the firmware with no slip, round 1, the 15 arrangements of round 2 and all 81
+    of round 3 finish with the maximum score."""
+    jobs = [(hil(firmware_dir), n, b, "sw") for n in (1, 2, 3) for b in arrangements(n)]
+    assert len(good_rounds(jobs, field)) == 1 + 15 + 81
+
+
+@needs_host_tools
+def test_the_host_build_wins_rounds_from_the_ne_start(firmware_dir, field):
+    """A deterministic sample from the mirrored start, with the NE tables."""
+    jobs = [(hil(firmware_dir, "ne"), n, b, "ne") for n, b in [(1, "BBBB"), (2, "GBGG")]]
+    jobs += [(hil(firmware_dir, "ne"), 3, b, "ne") for b in arrangements(3)[5::10]]
+    assert len(good_rounds(jobs, field)) == 2 + 8
+
+
+@needs_host_tools
+def test_the_same_seed_slips_the_same_way(firmware_dir):
+    a, b = (run_hil_round(hil(firmware_dir), 3, None, seed=7, errors=WheelErrors(slip=0.05))
+            for _ in range(2))
+    assert a.boxes == run_round(3, None, seed=7).boxes   # drawn as run_round draws it
+    assert a.to_dict() == b.to_dict() and a.track == b.track
+
+
+# --- the command -----------------------------------------------------------------------------
+
+def test_a_firmware_that_is_no_build_is_a_one_line_error(capsys):
+    assert main(["round", "3", "--firmware", "foo"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "use host or avr" in err
+
+
+def test_a_missing_build_says_how_to_make_it(capsys, monkeypatch, tmp_path):
+    monkeypatch.setattr(builds, "FIRMWARE_DIR", tmp_path)
+    assert main(["round", "3", "--firmware", "host", "--start", "ne"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "make -C firmware hil-ne" in err
+
+
+@needs_host_tools
+def test_the_command_runs_a_round_in_the_loop(capsys, monkeypatch, firmware_dir, tmp_path):
+    """Same JSON keys as the floor simulation's round, plus what the link saw; a plot of the
+    track."""
+    monkeypatch.setattr(builds, "FIRMWARE_DIR", firmware_dir)
+    png = tmp_path / "r3.png"
+    assert main(["round", "3", "--boxes", "RGBB", "--firmware", "host", "--json",
+                 "--plot", str(png)]) == 0
+    got = json.loads(capsys.readouterr().out)
+    assert set(got) == set(run_round(3, "RGBB").to_dict()) | {"firmware"}
+    assert (got["score"], got["max_score"], got["finished"]) == (4, 4, True)
+    assert png.read_bytes().startswith(b"\x89PNG")
+
+
+# --- the AVR image in simavr -------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def avr_dir(firmware_dir):
+    """The AVR HiL image and the simavr harness, beside the host builds."""
+    assert HAVE_SIMAVR, "FACTORY_SIM_REQUIRE_AVR=1 but avr-gcc or libsimavr is not installed"
+    make("avr", "avr-sim", f"BUILD={firmware_dir / 'build'}")
+    return firmware_dir
+
+
+def as_frames(out) -> tuple:
+    """What a step's reply said: motors, magnet, crossings, state, route and action."""
+    return (out.left_pwm, out.right_pwm, out.magnet, out.crossings, out.state, out.route,
+            out.action)
+
+
+def avr_round(job):
+    """Round 3 with the AVR image in the loop; then the host build given the same inputs."""
+    firmware_dir, boxes = job
+    r = run_hil_round(builds.firmware_command("avr", "sw", firmware_dir), 3, boxes,
+                      firmware="avr", record=True)
+    inputs = b"".join(data + b"\n" for data, _ in r.transcript)
+    host = subprocess.run(hil(firmware_dir), input=inputs, capture_output=True, timeout=60,
+                          check=True).stdout.splitlines()
+    replayed = [as_frames(decode_reply(dict(FrameReader().feed(line)), FirmwareOutputs()))
+                for line in host]
+    return (boxes, r.score, r.max_score, r.finished, r.firmware,
+            [as_frames(out) for _, out in r.transcript], replayed)
+
+
+@needs_simavr
+def test_the_avr_image_in_simavr_steps_as_the_host_build_and_wins_round_3(avr_dir):
+    """Five arrangements with the unmodified AVR image in the loop: it wins each round, and the
+    host build given the same inputs answers every step with the same motor, magnet, crossing
+    and state frames."""
+    boxes = ["RGBB", "BBBB", "GBBB", "BRBB", "BBGR"]   # each type in each slot, short rounds
+    with ProcessPoolExecutor(2) as ex:
+        results = list(ex.map(avr_round, [(avr_dir, b) for b in boxes]))
+    for b, got, best, finished, fw, avr_steps, host_steps in results:
+        assert (got, finished, fw["timeouts"], fw["frames_dropped"]) == (best, True, 0, 0), b
+        assert len(avr_steps) == fw["steps"] > 2000, b   # a round is minutes of steps
+        assert avr_steps == host_steps, b
