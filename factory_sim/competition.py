@@ -26,6 +26,10 @@ SLOT_S = 600.0
 THESIS_BEST_S = {1: 120.57, 2: 228.80, 3: 178.00}
 
 
+#: where the AGVs' routes come from: the router's search, or the firmware's route tables
+ROUTE_SOURCES = ("router", "tables")
+
+
 class RoundError(ValueError):
     """A round asked for with options the rules do not allow."""
 
@@ -99,8 +103,13 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
               rules: str = "2019", seed: int = 0, layout: LayoutConfig | str | None = None,
               robot: AgvConfig | str | None = None, dispatch: str = "nearest",
               traffic: str = "windows", delay: DelayConfig | None = None,
-              limit_s: float = SLOT_S, floor: Floor | None = None) -> RoundResult:
-    """Run one competition round and score it. Arguments mirror `factory-sim round`."""
+              limit_s: float = SLOT_S, floor: Floor | None = None,
+              routes: str = "router") -> RoundResult:
+    """Run one competition round and score it. Arguments mirror `factory-sim round`.
+
+    `routes="tables"` drives the AGVs along the firmware's route tables
+    (`routes.table_router`) instead of the router's own search.
+    """
     if rules not in RULES:
         raise RoundError(f"--rules: {rules!r} is not a rule set (use 2019 or 2022)")
     if isinstance(agvs, bool) or not isinstance(agvs, int) or agvs < 1:
@@ -118,8 +127,15 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
     incoming = floor.places_of_kind("incoming")
     rng = SeededGenerator(seed)
     types = draw_boxes(round, boxes, len(incoming), rng)
+    if routes not in ROUTE_SOURCES:
+        raise RoundError(f"--routes: {routes!r} is not a route source (use router or tables)")
+    router = None
+    if routes == "tables":
+        from factory_sim.routes.table_router import table_router_for
+        router = table_router_for(floor, agv_cfg, start)
     run = FleetRun(floor, agv_cfg, agvs, start, rng, ROUND_TYPES[round],
-                   delay or floor.layout.processing, dispatch=dispatch, traffic=traffic)
+                   delay or floor.layout.processing, dispatch=dispatch, traffic=traffic,
+                   router=router)
     for place, ptype in zip(incoming, types, strict=True):
         run.plant.add_part(ptype, place.name)
     total = len(types)

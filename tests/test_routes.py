@@ -13,10 +13,12 @@ import pytest
 
 import factory_sim.cli as cli
 from factory_sim.cli import routes_cmd
-from factory_sim.config.shipped import load_layout
+from factory_sim.competition import arrangements, run_round
+from factory_sim.config.shipped import load_agv, load_layout
 from factory_sim.floor import Floor
 from factory_sim.routes import Action, Op, WalkError, build_tables, check_tables, export, walk
 from factory_sim.routes.actions import ARG_MEANING
+from factory_sim.routes.table_router import table_router_for
 from factory_sim.routing import router_for
 
 FIRMWARE = Path(__file__).resolve().parents[1] / "firmware"
@@ -256,3 +258,30 @@ def test_bad_input_gives_one_line_and_exit_2(main, tmp_path, capsys, args, needl
     captured = capsys.readouterr()
     assert captured.out == "" and captured.err.count("\n") == 1
     assert needle in captured.err and "Traceback" not in captured.err
+
+
+def test_the_tables_drive_the_graph_level_fleet_to_the_same_rounds():
+    """With `routes="tables"` every move of every AGV is a table's walk on the floor graph, and
+    the rounds are the router's, event for event: the two levels agree on what a route is."""
+    floor = Floor(*load_layout())
+    for start in ("sw", "ne"):
+        for agvs in (1, 2, 3):
+            for boxes in arrangements(3):
+                by_tables = run_round(3, boxes, agvs, start=start, floor=floor, routes="tables")
+                by_router = run_round(3, boxes, agvs, start=start, floor=floor)
+                assert by_tables.event_log.records == by_router.event_log.records
+                assert by_tables.score == by_tables.max_score
+        assert table_router_for(floor, load_agv(), start).unlisted == set()
+
+
+def test_a_table_router_drives_its_tables_without_searching(monkeypatch):
+    """Its routes are the tables' walks, not searches: with the router's search disabled it
+    still answers every move between places, with the router's own nodes."""
+    floor = Floor(*load_layout())
+    agv = load_agv()
+    expected = {(a, b): router_for(floor, agv).route(a, b).nodes
+                for a in floor.places for b in floor.places if a != b}
+    tables = table_router_for(floor, agv, "ne")
+    monkeypatch.setattr(tables, "_tree", lambda src: pytest.fail(f"searched from {src}"))
+    for (a, b), nodes in expected.items():
+        assert tables.route(a, b).nodes == nodes

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from factory_sim import shift
-from factory_sim.competition import SLOT_S, THESIS_BEST_S, run_round
+from factory_sim.competition import ROUTE_SOURCES, SLOT_S, THESIS_BEST_S, run_round
 from factory_sim.config.layout import DelayConfig
 from factory_sim.config.shipped import load_layout
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES
@@ -60,6 +60,9 @@ def add_parsers(sub) -> None:
     r.add_argument("--firmware", metavar="host|avr",
                    help="drive the kit robot with its firmware in the loop: host (the host "
                    "build) or avr (the AVR image, emulated); one AGV")
+    r.add_argument("--routes", default="router", choices=ROUTE_SOURCES,
+                   help="where the AGVs' routes come from: the router's search (default) or "
+                   "the firmware's route tables (factory-sim export-routes)")
     r.add_argument("--animate", metavar="FILE.gif",
                    help="write an animated GIF of the round (round all: FILE_r1.gif ...)")
     _fleet_options(r, default_agvs=1,
@@ -106,7 +109,7 @@ def cmd_round(args) -> int:
     else:
         results = [run_round(n, args.boxes, args.agvs, args.start, args.rules, args.seed,
                              robot=args.robot, dispatch=args.dispatch, traffic=args.traffic,
-                             delay=delay, floor=floor) for n in rounds]
+                             delay=delay, floor=floor, routes=args.routes) for n in rounds]
     if args.json:
         out = results[0].to_dict() if len(results) == 1 else {
             "rounds": [r.to_dict() for r in results]}

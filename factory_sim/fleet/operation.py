@@ -19,7 +19,7 @@ from factory_sim.fleet.traffic import TRAFFIC_POLICIES
 from factory_sim.floor import Floor
 from factory_sim.parts import PartType
 from factory_sim.plant import Part, Plant
-from factory_sim.routing import router_for
+from factory_sim.routing import Router, router_for
 
 _NOWHERE: frozenset[str] = frozenset()   # what the others occupy when there are no others
 
@@ -50,12 +50,13 @@ class FleetRun:
     def __init__(self, floor: Floor, agv: AgvConfig, n_agvs: int, start: str,
                  rng: np.random.Generator | SeededGenerator, possible_types: tuple[PartType, ...],
                  delay: DelayConfig, dispatch: str = "nearest", traffic: str = "windows",
-                 headway_s: float = 0.5, env: simpy.Environment | None = None):
+                 headway_s: float = 0.5, env: simpy.Environment | None = None,
+                 router: Router | None = None):
         self.env = env or simpy.Environment()   # a caller's clock lets other levels share it
         self.floor, self.agv, self.rng = floor, agv, rng
         self.log: list[tuple] = []   # records as `results.RECORD_FIELDS` lays them out
         self.plant = Plant(self.env, floor, rng, self.log, delay, possible_types)
-        self.router = router_for(floor, agv)
+        self.router = router or router_for(floor, agv)
         self.traffic = TRAFFIC_POLICIES[traffic](self.env, headway_s)
         self.dispatcher = DISPATCH_POLICIES[dispatch](self.router)
         start_node = floor.starts[start].node

@@ -73,8 +73,10 @@ class RouteTables:
         return sum(len(r.actions) for r in self.routes)
 
 
-def build_tables(floor: Floor, agv: AgvConfig, start: str = "sw") -> RouteTables:
-    """The tables of every move from start area `start`."""
+def build_tables(floor: Floor, agv: AgvConfig, start: str = "sw",
+                 every_move: bool = False) -> RouteTables:
+    """The tables of every move a round needs from start area `start` (Algorithms 1-2), or with
+    `every_move` of every move between two places, which a fleet's dispatcher may ask for."""
     if start not in floor.starts:
         raise ValueError(f"{start!r} is not a start area (use {' or '.join(floor.starts)})")
     start_node = floor.starts[start].node
@@ -93,14 +95,28 @@ def build_tables(floor: Floor, agv: AgvConfig, start: str = "sw") -> RouteTables
     headings = {start_node: floor.starts[start].heading_deg,
                 **{p.name: p.approach_deg for p in floor.places.values()}}
     routes = []
-    for src, dst, case in _moves(floor, start_node):
+    moves = _every_move(floor, start_node) if every_move else _moves(floor, start_node)
+    for src, dst, case in moves:
         route = router.route(src, dst)
-        carrying = case in CARRYING_CASES
+        carrying = case in CARRYING_CASES and src in floor.place_of_node   # from the start: empty
         actions = _actions(floor, agv, route.nodes, headings[src], carrying)
         routes.append(RouteEntry(src, dst, case, carrying, route.nodes, actions,
                                  route.duration_s))
     return RouteTables(floor.layout.name, agv, start, tuple(rows), tuple(routes),
                        tuple(headings.items()))
+
+
+#: the case of a move to a place of each kind, when any place may follow any other
+CASE_TO = {"incoming": "to_slot", "outgoing": "deliver", "machine_input": "to_machine",
+           "machine_output": "to_output", "parking": "to_parking"}
+
+
+def _every_move(floor: Floor, start_node: str):
+    """(source, destination, case) from the start and every place to every other place."""
+    for src in (start_node, *floor.places):
+        for dst, place in floor.places.items():
+            if dst != src:
+                yield src, dst, CASE_TO[place.kind]
 
 
 def _moves(floor: Floor, start_node: str):
