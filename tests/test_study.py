@@ -352,3 +352,15 @@ def test_the_shipped_studies_are_valid():
         assert study.runs and len(set(study.keys)) == len(study.runs), path.name
     kinds = {load_study(p).kind for p in STUDIES.glob("*.yaml")}
     assert kinds == {"round", "shift", "patrol"}
+
+
+def test_the_seed_option_makes_another_replicate_and_json_reports_it(tmp_path, capsys):
+    path = write(tmp_path, "kind: round\nseed: 1\nrepeats: 3\ngrid: {agvs: [1, 2]}\n")
+    assert load_study(path).keys == load_study(path, seed=1).keys
+    assert not set(load_study(path).keys) & set(load_study(path, seed=2).keys)
+    out = str(tmp_path / "out")
+    assert main(["study", str(path), "-o", out, "--seed", "2", "--json"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert (first["runs"], first["stored_before"], first["ran"], first["failed"]) == (6, 0, 6, 0)
+    assert main(["study", str(path), "-o", out, "--seed", "2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["ran"] == 0

@@ -522,3 +522,32 @@ def test_the_command_runs_a_robot_with_no_controller_and_reports_it(run_cli):
     assert d["mode"] == "robot" and d["steps"] == 5 and d["received"] == 0
     assert d["final_pose"] == [1.2, 1.2, 0.0] and d["sent"] >= 6
     assert "robot on 127.0.0.1:" in out.err
+
+
+def test_both_ends_on_the_command_line_drive_and_draw(tmp_path):
+    """`factory-sim udp` as the robot and as the controller, two processes on loopback, each
+    writing its PNG of the floor and the path driven."""
+    ports = []
+    for _ in range(2):
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+            sock.bind(LOOPBACK)
+            ports.append(sock.getsockname()[1])
+    robot_at, controller_at = (f"127.0.0.1:{p}" for p in ports)
+    cli_cmd = [sys.executable, "-m", "factory_sim.cli", "udp"]
+    robot = subprocess.Popen([*cli_cmd, "--listen", robot_at, "--peer", controller_at,
+                              "--lockstep", "--max-time", "2", "--json",
+                              "--plot", str(tmp_path / "robot.png")],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        controller = subprocess.run([*cli_cmd, "--mode", "controller", "--listen", controller_at,
+                                     "--peer", robot_at, "--max-time", "2", "--json",
+                                     "--plot", str(tmp_path / "controller.png")],
+                                    capture_output=True, text=True, timeout=60)
+        out, _ = robot.communicate(timeout=60)
+    finally:
+        robot.kill()
+    assert controller.returncode == 0 and robot.returncode == 0, controller.stderr
+    driven = json.loads(out)
+    assert driven["steps"] == 50 and driven["path_length_m"] > 0.3 and driven["collisions"] == 0
+    for name in ("robot.png", "controller.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -11,7 +11,7 @@ from factory_sim.study import ResultStore, load_study, run_study
 from factory_sim.study.report import fleet_knees, summarise, table, write_csvs
 from factory_sim.study.store import STORE_NAME
 
-from .common import bounded_int, progress_bar
+from .common import bounded_int, progress_bar, seed
 
 
 def add_parsers(sub) -> None:
@@ -30,6 +30,10 @@ def add_parsers(sub) -> None:
                    "start one on this machine (needs the dask extra)")
     p.add_argument("--dry-run", action="store_true",
                    help="check the study and say how many runs it has and how many are stored")
+    p.add_argument("--seed", type=seed, default=None,
+                   help="replace the study file's seed (another replicate of the whole study)")
+    p.add_argument("--json", action="store_true",
+                   help="one JSON object on stdout: runs planned, stored before, run, failed")
     p.set_defaults(run=cmd_study)
 
     r = sub.add_parser("report", help="summarise a study's result folder: table, CSV, PNG plots",
@@ -42,14 +46,18 @@ def add_parsers(sub) -> None:
 
 
 def cmd_study(args) -> int:
-    study = load_study(args.file)
+    study = load_study(args.file, seed=args.seed)
     if args.dry_run:
         stored = 0
         if (Path(args.output) / STORE_NAME).is_file():
             with ResultStore(args.output, create=False) as store:
                 stored = len(store.finished_keys() & set(study.keys))
-        print(f"{study.name}: {len(study.runs)} {study.kind} runs, {stored} already stored "
-              f"in {args.output}")
+        if args.json:
+            print(json.dumps({"study": study.name, "kind": study.kind, "runs": len(study.runs),
+                              "stored": stored}))
+        else:
+            print(f"{study.name}: {len(study.runs)} {study.kind} runs, {stored} already stored "
+                  f"in {args.output}")
         return 0
     with ResultStore(args.output) as store:
         bar = progress_bar(f"{study.name}")
@@ -63,6 +71,11 @@ def cmd_study(args) -> int:
             print(f"factory-sim: interrupted with {done} of {len(study.runs)} runs stored; "
                   "run the same command again to finish", file=sys.stderr)
             return 130
+    if args.json:
+        print(json.dumps({"study": study.name, "kind": study.kind, "runs": progress.total,
+                          "stored_before": progress.already_stored, "ran": progress.ran,
+                          "failed": progress.failed, "output": str(args.output)}))
+        return 0
     failed = f", {progress.failed} failed (see runs.csv after report)" if progress.failed else ""
     print(f"{study.name}: {progress.total} runs, {progress.already_stored} were stored, "
           f"ran {progress.ran}{failed}; results in {args.output}")

@@ -23,7 +23,7 @@ from factory_sim.bridge import (
 from factory_sim.config.shipped import load_amr, load_scenario
 from factory_sim.missions.patrol import check_leak
 
-from .common import UsageError, parse_xy, seed
+from .common import UsageError, output, parse_xy, seed
 from .nav_cmds import parse_route
 from .patrol_cmd import DEFAULT_PATROL
 
@@ -79,10 +79,13 @@ def add_parsers(sub) -> None:
     p.add_argument("--seed", type=seed, default=0,
                    help="seed of the robot's random numbers (default 0)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout at the end")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="write a PNG of the floor and the path the robot drove")
     p.set_defaults(run=cmd_udp)
 
 
 def cmd_udp(args) -> int:
+    plot = output(args.plot, ".png", "--plot")
     robot_mode = args.mode == "robot"
     for name in _CONTROLLER_ONLY if robot_mode else _ROBOT_ONLY:
         value = getattr(args, name)
@@ -141,6 +144,9 @@ def cmd_udp(args) -> int:
         link.close()
     d = result.to_dict()
     print(json.dumps(d) if args.json else _summary(d))
+    if plot is not None:
+        from factory_sim.viz.bridge_plot import plot_bridge
+        plot_bridge(scenario, result, plot)
     return 0
 
 

@@ -85,8 +85,9 @@ class Study:
         return [r.key for r in self.runs]
 
 
-def load_study(path: str | Path) -> Study:
-    """Read, check and expand a study file; a problem is a one-line `ConfigError`."""
+def load_study(path: str | Path, seed: int | None = None) -> Study:
+    """Read, check and expand a study file; a problem is a one-line `ConfigError`. `seed`, when
+    given, replaces the file's `seed:` (another replicate of the whole study)."""
     tree = load_yaml(path)
     file = getattr(tree, "file", str(path))
     if not isinstance(tree, YamlMap):
@@ -98,6 +99,8 @@ def load_study(path: str | Path) -> Study:
             raise ConfigError(f"unknown key {key!r}{hint}", file=file, line=tree.lines[key],
                               field=str(key))
     head = build(_Header, _submap(tree, HEADER_KEYS))
+    if seed is not None:
+        head = dataclasses.replace(head, seed=seed)
     values = _Values(PARAMS[head.kind], file, Path(file).parent, head.routes)
     fixed = values.fixed(tree.get("fixed"), tree.lines.get("fixed", tree.line))
     grid = values.grid(tree.get("grid"), tree.lines.get("grid", tree.line), fixed)
