@@ -1,5 +1,5 @@
 # Which search strategy and threshold find the source fastest, and how much sensor noise can
-# they take? Both strategies at three thresholds and three noise levels (a factor on every gas
+# they take? The three strategies at three thresholds and three noise levels (a factor on every gas
 # sensor's noise), each on the same four leak positions drawn over the free floor of the thesis'
 # second gas scene, which has obstacles between the route and the leaks.
 name: search_strategies
@@ -12,7 +12,7 @@ fixed:
   leak_time: 10
   max_time: 300
 grid:
-  search: [thesis, gradient]
+  search: [thesis, gradient, plume_fit]
   threshold: [20, 30, 40]
   noise_scale: [0.5, 1.0, 2.0]
 samples:

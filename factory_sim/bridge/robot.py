@@ -17,12 +17,10 @@ from factory_sim.config.gas import GasArrayConfig, PlumeConfig
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.scenario import ScenarioConfig
 from factory_sim.missions.patrol import load_gas_array, load_lidar
-from factory_sim.robot import DiffDrive, Encoders, Pose
-from factory_sim.robot.gas import GasArray
+from factory_sim.robot import Pose
+from factory_sim.robot.body import AmrBody
 from factory_sim.robot.lidar import Lidar, Scan
-from factory_sim.world import scenario_space
-from factory_sim.world.footprint import FootprintChecker
-from factory_sim.world.plume import Leak, field_at, make_plume
+from factory_sim.world.plume import Leak, make_plume
 from factory_sim.world.raycast import segments_of
 
 from .protocol import NO_RETURN_MM, ScanMsg
@@ -62,18 +60,15 @@ class SimulatedRobot:
         encoder_rng, lidar_rng, gas_rng = np.random.default_rng(seed).spawn(3)
         self.dt = amr.controller.period_s
         self.max_wheel_mps = wheel_limit_mps(amr)
-        self._drive = DiffDrive(amr)
-        self._encoders = Encoders(amr, encoder_rng)
-        self._sensors = GasArray(gas or load_gas_array(), gas_rng)
-        self._leak = None if leak is None else Leak(leak, leak_time_s, make_plume(PlumeConfig()))
-        self._checker = FootprintChecker(scenario_space(scenario), amr)
+        pose = (float(scenario.start[0]), float(scenario.start[1]),
+                math.radians(scenario.start_heading_deg))
+        the_leak = None if leak is None else Leak(leak, leak_time_s, make_plume(PlumeConfig()))
+        self._body = AmrBody(scenario, amr, pose, encoder_rng, gas or load_gas_array(), gas_rng,
+                             the_leak)
         self._lidar = Lidar(lidar or load_lidar(), lidar_rng) if scans else None
         self._segments = segments_of(scenario)
         self._next_scan = 0.0
-        self.pose: Pose = (float(scenario.start[0]), float(scenario.start[1]),
-                           math.radians(scenario.start_heading_deg))
-        self.contact = self._checker.start(self.pose)
-        self.gas_pct = np.zeros(len(self._sensors.names))
+        self.contact = self._body.start_contact
         self.applied = (0.0, 0.0)
         self.steps = 0
 
@@ -83,19 +78,22 @@ class SimulatedRobot:
 
     @property
     def collisions(self) -> int:
-        return self._checker.collisions
+        return self._body.collisions
+
+    @property
+    def pose(self) -> Pose:
+        return self._body.pose
+
+    @property
+    def gas_pct(self) -> np.ndarray:
+        """The filtered readings of the gas sensors."""
+        return self._body.filtered
 
     def step(self, v_left_mps: float, v_right_mps: float) -> None:
         """One control period at these wheel speeds: move, check contact, sample the gas."""
-        wheels = self._encoders.step(v_left_mps, v_right_mps, self.dt)
-        self.pose = self._drive.step(self.pose, wheels.travel_left_m / self.dt,
-                                     wheels.travel_right_m / self.dt, self.dt)
         self.steps += 1
         self.applied = (v_left_mps, v_right_mps)
-        self.contact = self._checker.step(self.pose)
-        c_true = 0.0 if self._leak is None else float(
-            field_at(self._leak, np.array([self.pose[:2]]), self.t_s)[0])
-        _raw, self.gas_pct = self._sensors.sample(c_true, self.dt)
+        self.contact = self._body.advance(v_left_mps, v_right_mps, self.t_s)
 
     def scan(self) -> Scan | None:
         """The LIDAR sweep due at this step, or None (no LIDAR, or not yet time)."""

@@ -32,12 +32,10 @@ from factory_sim.missions.patrol import (
 )
 from factory_sim.missions.search_phase import Seeker, settle_steps
 from factory_sim.missions.working_route import SPACING_M
-from factory_sim.robot import DiffDrive, Encoders, PointFollower, spline_route
-from factory_sim.robot.gas import GasArray
+from factory_sim.robot import PointFollower, spline_route
+from factory_sim.robot.body import AmrBody
 from factory_sim.robot.lidar import Lidar, Scan
 from factory_sim.search import make_strategy
-from factory_sim.world import scenario_space
-from factory_sim.world.footprint import FootprintChecker
 from factory_sim.world.plume import Leak, field_at, make_plume
 
 #: more waypoints than anyone clicks; bounds the work a route rebuild can be asked for
@@ -78,15 +76,15 @@ class PatrolSession:
         self.pose = (float(scenario.start[0]), float(scenario.start[1]),
                      math.radians(scenario.start_heading_deg))
         self.dt_s = amr.controller.period_s
-        self.drive, self.follower = DiffDrive(amr), PointFollower(amr)
-        self.encoders = Encoders(amr, encoder_rng)
-        self.checker = FootprintChecker(scenario_space(scenario), amr)
-        self.checker.start(self.pose)
+        self.follower = PointFollower(amr)
+        self.body = AmrBody(scenario, amr, self.pose, encoder_rng, gas or load_gas_array(),
+                            gas_rng)
+        body = self.body
+        self.drive, self.checker, self.sensors = body.drive, body.checker, body.sensors
         self.nav = MapNavigator(scenario, amr, lidar or load_lidar(), self.pose, lidar_rng,
                                 planner=planner, margin_m=CLEARANCE_M)
         old = self.nav.lidar
         self.nav.lidar = self.lidar = SeenLidar(old.cfg, old.rng, fast=old.fast)
-        self.sensors = GasArray(gas or load_gas_array(), gas_rng)
         self._lo = np.array(scenario.bounds_min) + EDGE_MARGIN_M
         self._hi = np.array(scenario.bounds_max) - EDGE_MARGIN_M
 
@@ -95,7 +93,6 @@ class PatrolSession:
         self.mode = "idle"
         self.raw, self.filtered = np.zeros(n), np.zeros(n)
         self.reading = 0.0
-        self.leak: Leak | None = None
         self.detection_time_s: float | None = None
         self.detection_xy: tuple[float, float] | None = None
         self.seeker: Seeker | None = None
@@ -111,6 +108,11 @@ class PatrolSession:
     @property
     def t_s(self) -> float:
         return self.steps * self.dt_s
+
+    @property
+    def leak(self) -> Leak | None:
+        """The leak raised so far, or None for clean air."""
+        return self.body.leak
 
     @property
     def alarm(self) -> bool:
@@ -189,8 +191,8 @@ class PatrolSession:
         `start_s` on the simulation clock; the plume is zero until then."""
         where = self.leak_xy if xy is None else xy
         self.leak_xy = check_leak(self.scenario, where, "leak")
-        self.leak = Leak(self.leak_xy, self.t_s if start_s is None else float(start_s),
-                         self.plume)
+        self.body.leak = Leak(self.leak_xy, self.t_s if start_s is None else float(start_s),
+                              self.plume)
 
     def set_teleop(self, on: bool) -> None:
         """Hand the wheels to the operator, or take them back (the robot then stands)."""
@@ -210,20 +212,14 @@ class PatrolSession:
         """Advance one control period: command, wheels, body, mapping, gas, alarm."""
         now, dt = self.t_s, self.dt_s
         cmd = self._command(now)
-        if cmd is None:
-            wheels = self.encoders.step(0.0, 0.0, dt)
-        else:
-            wheels = self.encoders.step(cmd[0], cmd[1], dt)
         before = self.pose
-        after = self.drive.step(before, wheels.travel_left_m / dt, wheels.travel_right_m / dt, dt)
+        after = self.body.move(*((0.0, 0.0) if cmd is None else cmd))
         self.blocked = self.mode == "teleop" and self._bumps(before, after)
         self.pose = before if self.blocked else after
         self.steps += 1
-        self.checker.step(self.pose)
+        self.body.settle(self.pose, now + dt)
         self.nav.observe(before, self.pose, now, dt)
-        c_true = 0.0 if self.leak is None else float(
-            field_at(self.leak, np.array([self.pose[:2]]), now + dt)[0])
-        self.raw, self.filtered = self.sensors.sample(c_true, dt)
+        self.raw, self.filtered = self.body.raw, self.body.filtered
         self.reading = self.sensors.combined(self.filtered)
         self._rows.append([now + dt, *self.pose, *self.raw, *self.filtered])
         if self.reading >= self.threshold and self.detection_time_s is None:

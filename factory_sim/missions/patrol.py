@@ -25,12 +25,10 @@ from factory_sim.config.gas import GasArrayConfig, PlumeConfig
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.scenario import ScenarioConfig
 from factory_sim.config.shipped import shipped_path
-from factory_sim.robot import DiffDrive, Encoders, PointFollower, spline_route
-from factory_sim.robot.gas import GasArray
+from factory_sim.robot import PointFollower, spline_route
+from factory_sim.robot.body import AmrBody
 from factory_sim.search import STRATEGIES, make_strategy
-from factory_sim.world import scenario_space
-from factory_sim.world.footprint import FootprintChecker
-from factory_sim.world.plume import Leak, field_at, make_plume
+from factory_sim.world.plume import Leak, make_plume
 
 from .explore import MapNavigator
 from .fleet_clock import FleetOutcome, SharedFleet
@@ -198,13 +196,11 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
     route = spline_route(start, [*scenario.route, start], SPACING_M)
     route_targets = [tuple(p) for p in route[1:]]
     dt = amr.controller.period_s
-    drive, follower = DiffDrive(amr), PointFollower(amr)
-    encoders = Encoders(amr, encoder_rng)
-    checker = FootprintChecker(scenario_space(scenario), amr)
-    checker.start(pose)
+    follower = PointFollower(amr)
+    body = AmrBody(scenario, amr, pose, encoder_rng, gas_array_cfg, gas_rng, the_leak)
     nav = MapNavigator(scenario, amr, lidar or load_lidar(), pose, lidar_rng, planner=planner,
                        margin_m=CLEARANCE_M)
-    sensors = GasArray(gas_array_cfg, gas_rng)
+    sensors = body.sensors
     lo = np.array(scenario.bounds_min) + EDGE_MARGIN_M
     hi = np.array(scenario.bounds_max) - EDGE_MARGIN_M
 
@@ -230,20 +226,14 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
             state = seeker.phase
             if state == "done":
                 break
-        if cmd is None:
-            wheels = encoders.step(0.0, 0.0, dt)
-        else:
-            wheels = encoders.step(cmd.v_left_mps, cmd.v_right_mps, dt)
-        wheels_l, wheels_r = wheels.travel_left_m / dt, wheels.travel_right_m / dt
         before = pose
-        pose = drive.step(pose, wheels_l, wheels_r, dt)
+        body.advance(*((0.0, 0.0) if cmd is None else (cmd.v_left_mps, cmd.v_right_mps)),
+                     now + dt)
+        pose, raw, filtered = body.pose, body.raw, body.filtered
         steps += 1
-        checker.step(pose)
         nav.observe(before, pose, now, dt)
         if state != "route":
             search_length += math.dist(before[:2], pose[:2])
-        c_true = float(field_at(the_leak, np.array([pose[:2]]), now + dt)[0])
-        raw, filtered = sensors.sample(c_true, dt)
         reading = sensors.combined(filtered)
         rows.append([now + dt, *pose, *raw, *filtered, STATES.index(state)])
         if state == "route" and reading >= threshold:
@@ -267,7 +257,7 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
         source_estimate=tuple(strategy.estimate) if found else None,
         final_distance_to_source_m=float(dist[-1]), min_distance_to_source_m=float(dist.min()),
         path_length_m=float(np.hypot(*np.diff(xy, axis=0).T).sum()),
-        search_path_length_m=search_length, collisions=checker.collisions,
+        search_path_length_m=search_length, collisions=body.collisions,
         replans=nav.replans, sim_time_s=steps * dt,
         wall_time_s=time.perf_counter() - wall_start, sensor_names=sensors.names, trace=trace,
         route=route, targets=tuple(seeker.targets), leak=the_leak, map_grid=nav.grid,
