@@ -354,3 +354,16 @@ def test_the_avr_image_in_simavr_steps_as_the_host_build_and_wins_round_3(avr_di
         assert (got, finished, fw["timeouts"], fw["frames_dropped"]) == (best, True, 0, 0), b
         assert len(avr_steps) == fw["steps"] > 2000, b   # a round is minutes of steps
         assert avr_steps == host_steps, b
+
+
+def test_a_missing_build_is_made_on_demand_or_named(tmp_path):
+    """`round --firmware host` in a fresh checkout makes the build it needs; without leave to
+    build, or where it cannot be made, one line says which `make` command makes it."""
+    copy = tmp_path / "firmware"
+    shutil.copytree(FIRMWARE, copy, ignore=shutil.ignore_patterns("build"))
+    with pytest.raises(builds.FirmwareMissing, match="make -C firmware host"):
+        builds.firmware_command("host", "sw", copy)
+    command = builds.firmware_command("host", "sw", copy, build=True)
+    assert Path(command[0]).is_file() and Path(command[0]).is_relative_to(copy)
+    with pytest.raises(builds.FirmwareMissing, match="no firmware sources"):
+        builds.firmware_command("host", "sw", tmp_path / "nowhere", build=True)

@@ -150,7 +150,7 @@ def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
     if args.animate:
         raise UsageError("--animate: not available with --firmware (use --plot)")
     try:
-        command = firmware_command(args.firmware, args.start)
+        command = firmware_command(args.firmware, args.start, build=True)
     except (FirmwareMissing, ValueError) as err:
         raise UsageError(str(err)) from None
     robot = load_agv(args.robot)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 FIRMWARE_DIR = Path(__file__).resolve().parents[2] / "firmware"
@@ -28,24 +30,53 @@ def avr_files(start: str, firmware_dir: Path | None = None) -> tuple[Path, Path]
             _build(start, firmware_dir) / "avr" / "hil.elf")
 
 
-def build_command(kind: str, start: str) -> str:
-    """How to make the build `firmware_command` needs."""
+def build_targets(kind: str, start: str) -> list[str]:
+    """The make targets of the build `firmware_command` needs."""
     if kind == "host":
-        return "make -C firmware host" if start == "sw" else f"make -C firmware hil-{start}"
-    extra = "" if start == "sw" else f" avr-{start}"
-    return f"make -C firmware avr avr-sim{extra}"
+        return ["host"] if start == "sw" else [f"hil-{start}"]
+    return ["avr", "avr-sim", *([] if start == "sw" else [f"avr-{start}"])]
 
 
-def firmware_command(kind: str, start: str, firmware_dir: Path | None = None) -> list[str]:
-    """The command that runs firmware `kind` in the loop; FirmwareMissing when it is not built."""
+def build_command(kind: str, start: str) -> str:
+    """How to make the build `firmware_command` needs, as a user would type it."""
+    return "make -C firmware " + " ".join(build_targets(kind, start))
+
+
+def make_build(kind: str, start: str, firmware_dir: Path | None = None) -> None:
+    """Make a missing build with the firmware's Makefile; FirmwareMissing, with make's last
+    word, when it cannot be made (no toolchain, no checkout)."""
+    folder = firmware_dir or FIRMWARE_DIR
+    if not (folder / "Makefile").is_file():
+        raise FirmwareMissing(f"--firmware {kind}: no firmware sources at {folder} to build "
+                              f"from; `{build_command(kind, start)}` in a checkout of "
+                              "factory-sim makes it")
+    print(f"factory-sim: building the firmware: {build_command(kind, start)}", file=sys.stderr)
+    try:
+        done = subprocess.run(["make", "-s", "-C", str(folder), *build_targets(kind, start)],
+                              capture_output=True, text=True)
+    except FileNotFoundError:
+        raise FirmwareMissing(f"--firmware {kind}: `make` is not installed") from None
+    if done.returncode != 0:
+        last = (done.stderr.strip().splitlines() or ["make failed"])[-1]
+        raise FirmwareMissing(f"--firmware {kind}: `{build_command(kind, start)}` failed: "
+                              f"{last}")
+
+
+def firmware_command(kind: str, start: str, firmware_dir: Path | None = None,
+                     build: bool = False) -> list[str]:
+    """The command that runs firmware `kind` in the loop. A build not made yet is made when
+    `build` is set; otherwise, or when it cannot be made, FirmwareMissing says how to make it."""
     if kind not in KINDS:
         raise ValueError(f"--firmware: {kind!r} is not a firmware build (use host or avr)")
     if kind == "host":
         files: tuple[Path, ...] = (host_binary(start, firmware_dir),)
     else:
         files = avr_files(start, firmware_dir)
-    for f in files:
-        if not f.is_file():
-            raise FirmwareMissing(f"--firmware {kind}: {f} is missing; build it with "
-                                  f"`{build_command(kind, start)}`")
+    missing = [f for f in files if not f.is_file()]
+    if missing and build:
+        make_build(kind, start, firmware_dir)
+        missing = [f for f in files if not f.is_file()]
+    if missing:
+        raise FirmwareMissing(f"--firmware {kind}: {missing[0]} is missing; build it with "
+                              f"`{build_command(kind, start)}`")
     return [str(f) for f in files]
