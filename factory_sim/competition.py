@@ -16,6 +16,7 @@ from factory_sim.fleet.operation import FleetRun, SeededGenerator
 from factory_sim.floor import Floor
 from factory_sim.parts import PLACEMENTS_TO_FINISH, PartType, boxes_text, parse_boxes
 from factory_sim.results import EventLog, RunResult
+from factory_sim.routes.table_router import table_router_for
 
 R, G, B = PartType.RAW, PartType.SEMI, PartType.PROCESSED
 #: the part types each round may contain [rules]
@@ -131,7 +132,6 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
         raise RoundError(f"--routes: {routes!r} is not a route source (use router or tables)")
     router = None
     if routes == "tables":
-        from factory_sim.routes.table_router import table_router_for
         router = table_router_for(floor, agv_cfg, start)
     run = FleetRun(floor, agv_cfg, agvs, start, rng, ROUND_TYPES[round],
                    delay or floor.layout.processing, dispatch=dispatch, traffic=traffic,

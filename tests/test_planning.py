@@ -254,7 +254,7 @@ def test_numba_visibility_matches_the_plain_walk():
     for _ in range(300):
         grid = rng.random((15, 15)) < 0.2
         a, b = (tuple(int(v) for v in rng.integers(0, 15, size=2)) for _ in range(2))
-        assert _visible(grid.view(np.uint8).ravel(), 15, *a, *b) == line_of_sight(grid, a, b)
+        assert _visible(grid.view(np.uint8).ravel(), 15, a, b) == line_of_sight(grid, a, b)
 
 
 def test_rrtstar_is_reproducible_and_seed_dependent():

@@ -121,7 +121,7 @@ def cmd_round(args) -> int:
         write_atomic(args.events, "\n".join(lines) + "\n")
     if args.plot:
         if args.firmware is not None:
-            from factory_sim.hil.track_plot import plot_hil_round as plot_round
+            from factory_sim.viz.hil_plot import plot_hil_round as plot_round
         else:
             from factory_sim.viz.floor_plot import plot_round
         for r in results:

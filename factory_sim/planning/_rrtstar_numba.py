@@ -17,6 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .smooth import visible
+
 FIRST, NEXT, PREV = 0, 1, 2  # rows of `links`: first child, next sibling, previous sibling
 BLOCK = 8  # nodes are also listed by blocks of BLOCK x BLOCK cells, for the nearest searches
 
@@ -26,33 +28,8 @@ def _round(x):
     return math.floor(x + 0.5)
 
 
-@njit(cache=True)
-def _visible(flat, cols, r, c, r1, c1):
-    """`smooth.visible` from cell (r, c) to (r1, c1): the same supercover walk."""
-    if flat[r * cols + c]:
-        return False
-    nr, nc = abs(r1 - r), abs(c1 - c)
-    sr = 1 if r1 > r else -1
-    sc = 1 if c1 > c else -1
-    i = j = 0
-    while i < nr or j < nc:
-        ahead = (2 * i + 1) * nc - (2 * j + 1) * nr
-        if ahead < 0:
-            r += sr
-            i += 1
-        elif ahead > 0:
-            c += sc
-            j += 1
-        else:
-            if flat[(r + sr) * cols + c] or flat[r * cols + c + sc]:
-                return False
-            r += sr
-            c += sc
-            i += 1
-            j += 1
-        if flat[r * cols + c]:
-            return False
-    return True
+#: `smooth.visible` itself, compiled: the same supercover walk in both searches
+_visible = njit(cache=True)(visible)
 
 
 @njit(cache=True)
@@ -200,7 +177,7 @@ def _extend(pr, pc, n, flat, cols, step, r2, rr, cc, cost, parent, links, node_a
             return False
         dr, dc = rr[i] - r, cc[i] - c
         d2i = dr * dr + dc * dc
-    if not _visible(flat, cols, int(rr[i]), int(cc[i]), r, c):
+    if not _visible(flat, cols, (int(rr[i]), int(cc[i])), (r, c)):
         return False
     count = _near(rr, cc, n, blocks, members, bcols, r, c, r2, near, dists)
     for q in range(count):
@@ -217,7 +194,7 @@ def _extend(pr, pc, n, flat, cols, step, r2, rr, cc, cost, parent, links, node_a
             break
         flags[pick] = 1
         j = near[pick]
-        if _visible(flat, cols, int(rr[j]), int(cc[j]), r, c):
+        if _visible(flat, cols, (int(rr[j]), int(cc[j])), (r, c)):
             best_parent, best = j, via[pick]
             break
     rr[n], cc[n], cost[n] = r, c, best
@@ -233,7 +210,7 @@ def _extend(pr, pc, n, flat, cols, step, r2, rr, cc, cost, parent, links, node_a
     for q in range(count):
         k, ck = near[q], best + dists[q]
         if (flags[q] and k != best_parent and ck < cost[k]
-                and _visible(flat, cols, r, c, int(rr[k]), int(cc[k]))):
+                and _visible(flat, cols, (r, c), (int(rr[k]), int(cc[k])))):
             _reparent(k, n, ck, cost, parent, links, stack)
     return True
 
@@ -265,7 +242,7 @@ def consume(flat, cols, coins, points, goal_r, goal_c, step, goal_bias, r2, goal
             r, c = int(rr[size]), int(cc[size])
             dr, dc = r - gr, c - gc
             if (math.sqrt(dr * dr + dc * dc) <= goal_tolerance
-                    and _visible(flat, cols, r, c, gr, gc)):
+                    and _visible(flat, cols, (r, c), (gr, gc))):
                 ends[reached] = size
                 reached += 1
             size += 1

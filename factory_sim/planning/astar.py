@@ -143,6 +143,9 @@ def search_plain(free, width, start, goal, weight, linear, hk, diag, track):
             d2 = dr0 * dr0 + dc0 * dc0
             if d2 < best_d2 or (d2 == best_d2 and n < best):
                 best, best_d2 = n, d2
+        # straight and diagonal moves relax in two loops, the heuristic written out in each:
+        # side checks on every move or a call per neighbour would add to the time per
+        # expansion, which has a target (benchmarks/bench_astar.py)
         for off, dr, dc in straight:
             m = n + off
             if free[m]:

@@ -66,13 +66,15 @@ def run_study(study: Study, store: ResultStore, *, workers: int | None = None,
     if progress is not None:
         progress(already, len(study.runs))
     if pending:
-        backend = _run_dask if dask is not None else _run_local
-        backend(study.kind, pending, workers, finished, dask)
+        if dask is None:
+            _run_local(study.kind, pending, workers, finished)
+        else:
+            _run_dask(study.kind, pending, workers, finished, dask)
     return StudyProgress(total=len(study.runs), already_stored=already, ran=counts["ran"],
                          failed=counts["failed"])
 
 
-def _run_local(kind: str, runs: list[Run], workers: int, finished, _address) -> None:
+def _run_local(kind: str, runs: list[Run], workers: int, finished) -> None:
     context = _context()
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
         queue = iter(runs)

@@ -101,7 +101,7 @@ def load_study(path: str | Path, seed: int | None = None) -> Study:
     head = build(_Header, _submap(tree, HEADER_KEYS))
     if seed is not None:
         head = dataclasses.replace(head, seed=seed)
-    values = _Values(PARAMS[head.kind], file, Path(file).parent, head.routes)
+    values = _Values(head.kind, file, Path(file).parent, head.routes)
     fixed = values.fixed(tree.get("fixed"), tree.lines.get("fixed", tree.line))
     grid = values.grid(tree.get("grid"), tree.lines.get("grid", tree.line), fixed)
     samples = values.samples(tree.get("samples"), tree.lines.get("samples", tree.line),
@@ -188,9 +188,10 @@ def _submap(tree: YamlMap, keys) -> YamlMap:
 class _Values:
     """Checks each value where it was written and turns parameters into a run's inputs."""
 
-    def __init__(self, schema: type, file: str, folder: Path, routes: dict) -> None:
-        self.schema, self.file, self.folder, self.routes = schema, file, folder, routes
-        self.names = [f.name for f in dataclasses.fields(schema)]
+    def __init__(self, kind: str, file: str, folder: Path, routes: dict) -> None:
+        self.kind, self.schema = kind, PARAMS[kind]
+        self.file, self.folder, self.routes = file, folder, routes
+        self.names = [f.name for f in dataclasses.fields(self.schema)]
         self.where: dict[str, tuple[str, int | None]] = {}
 
     def _error(self, problem: str, line: int | None, field: str) -> ConfigError:
@@ -201,17 +202,13 @@ class _Values:
         if key not in self.names:
             close = difflib.get_close_matches(str(key), self.names, n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise self._error(f"unknown parameter {key!r} for a {self._kind} run{hint}", line,
+            raise self._error(f"unknown parameter {key!r} for a {self.kind} run{hint}", line,
                               f"{section}.{key}")
         if key in self.where:
             raise self._error(f"{key!r} is already set in {self.where[key][0]}", line,
                               f"{section}.{key}")
         self.where[key] = (section, line)
         return key
-
-    @property
-    def _kind(self) -> str:
-        return next(k for k, v in PARAMS.items() if v is self.schema)
 
     def _value(self, name: str, value: Any, path: str, line: int | None) -> Any:
         value = build_field(self.schema, name, value, path=path, file=self.file, line=line)
@@ -333,7 +330,7 @@ class _Values:
     def _free_floor(self, name: str, count: int, rng, layouts: list, line: int | None) -> list:
         """Points uniform over the scenario's floor, outside every obstacle."""
         path = f"samples.{name}"
-        if self.schema is not PARAMS["patrol"] or name != "leak":
+        if self.kind != "patrol" or name != "leak":
             raise self._error("free_floor draws a patrol's leak position", line, path)
         if len(layouts) > 1:
             raise self._error("free_floor needs one layout, not a grid of them", line, path)
