@@ -77,9 +77,10 @@ def count_collisions(log, floor: Floor, until: float = math.inf) -> int:
     have done next is not: its last node seems held for ever. Past `until` the log knows nothing,
     so holds are cut there rather than counted against AGVs that would have moved on.
     """
-    holds, agvs = occupancy(log)
-    if len(agvs) < 2:
-        return 0   # every pair counted is of two different AGVs
+    entered = {r[2] for r in log if r[1] == "enter"}
+    if len(entered) < 2:
+        return 0   # every pair counted is of two different AGVs: a lone AGV needs no replay
+    holds, _ = occupancy(log)
     intervals = defaultdict(list)
     for resource, start, end, agv in holds:
         if start < until - EPS:

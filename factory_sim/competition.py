@@ -138,17 +138,7 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
                    router=router)
     for place, ptype in zip(incoming, types, strict=True):
         run.plant.add_part(ptype, place.name)
-    total = len(types)
-
-    done = run.env.event()
-
-    def watch(_event):
-        """Stop the clock once every part is delivered: a callback on every plant change."""
-        if run.plant.in_outgoing >= total:
-            done.succeed()
-        else:
-            run.plant.changed.callbacks.append(watch)
-    run.env.timeout(0).callbacks.append(watch)   # once the AGVs have started
+    done = run.plant.when_delivered(len(types))
     progressed = run.run_until(done, limit_s)
     log = sorted(run.log, key=itemgetter(0))
     scores = score_plant(run.plant, types, rules, limit_s)

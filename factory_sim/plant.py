@@ -86,6 +86,7 @@ class Plant:
         self.claims: dict[str, int] = {}
         self.placements: list[tuple] = []    # the drop records
         self.in_outgoing = 0
+        self._finish_at: tuple[int, simpy.Event] | None = None
         self.supply: SupplyConfig | None = None
         self.changed = env.event()
 
@@ -95,9 +96,6 @@ class Plant:
         self.supply = supply
 
     # --- what the dispatcher may see -------------------------------------------------------
-    def visible_type(self, part: Part) -> PartType | None:
-        return part.type if part.known else None
-
     def free_destinations(self, ptype: PartType) -> list[str]:
         """Dock places a part of this type may be taken to now, in layout order."""
         machine = NEXT_MACHINE.get(ptype)
@@ -113,6 +111,16 @@ class Plant:
             if busy[name] is None and contents[out] is None and src not in claims:
                 free.append(src)
         return free
+
+    def when_delivered(self, count: int) -> simpy.Event:
+        """An event that fires once `count` parts are in the outgoing warehouse: a round's end,
+        signalled by the drop itself rather than by a watcher woken at every change."""
+        event = self.env.event()
+        if self.in_outgoing >= count:
+            event.succeed()
+        else:
+            self._finish_at = (count, event)
+        return event
 
     # --- changes ---------------------------------------------------------------------------
     def notify(self) -> None:
@@ -171,6 +179,8 @@ class Plant:
         self.placements.append(record)
         if kind == "outgoing":
             self.in_outgoing += 1
+            if self._finish_at is not None and self.in_outgoing == self._finish_at[0]:
+                self._finish_at[1].succeed()
             if self.supply is not None:
                 self.env.process(self._consume(place, part))
         if machine is not None:

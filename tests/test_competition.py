@@ -4,6 +4,7 @@ import dataclasses
 import itertools
 
 import pytest
+import simpy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -11,6 +12,8 @@ from factory_sim import run_round
 from factory_sim.competition import RoundError, arrangements
 from factory_sim.config.layout import DelayConfig
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES
+from factory_sim.fleet.traffic import WindowTraffic
+from factory_sim.routing import router_for
 
 CASES = list(itertools.product((1, 2, 3), ("sw", "ne"), ("2019", "2022")))
 
@@ -100,6 +103,35 @@ def test_rounds_take_a_plausible_time_for_the_kit_robot(field):
     for n in (1, 2, 3):
         r = run_round(n, floor=field)
         assert 60 < r.time_s < 240
+
+
+def test_a_round_stops_at_its_last_delivery(field):
+    """The clock stops at the drop that completes the round, not at some later event."""
+    for agvs in (1, 2, 3):
+        for boxes in ("RGBB", "RRRR", "BGRG"):
+            r = run_round(3, boxes, agvs, floor=field)
+            outgoing = [e["t"] for e in r.event_log
+                        if e["kind"] == "drop" and e["place"].startswith("out")]
+            assert len(outgoing) == 4 and r.time_s == round(max(outgoing), 3)
+
+
+@settings(max_examples=40, deadline=None)
+@given(trips=st.lists(st.tuples(st.integers(0, 100), st.floats(0, 30)), min_size=1, max_size=12))
+def test_reservations_never_delay_a_lone_agv(field, kit_agv, trips):
+    """Why a lone AGV books nothing: an AGV's windows never conflict with its own, so every
+    route it asks for, on arrival or after a pause, is granted at once."""
+    places = sorted(field.places)
+    router = router_for(field, kit_agv)
+    traffic = WindowTraffic(simpy.Environment())
+    at, now = places[0], 0.0
+    for k, pause_s in trips:
+        dest = places[k % len(places)]
+        if dest == at:
+            continue
+        route = router.route(at, dest)
+        assert traffic.request(0, route, now, True) == now
+        now += route.duration_s + pause_s
+        at = dest
 
 
 def test_more_agvs_do_not_take_longer_on_average(field):

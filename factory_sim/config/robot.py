@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 
 @dataclass(frozen=True)
@@ -26,7 +27,7 @@ class AgvConfig:
         """Time to turn in place by `angle_deg` (sign ignored)."""
         return abs(angle_deg) / self.turn_rate_dps
 
-    @property
+    @cached_property
     def leave_dock_s(self) -> float:
-        """Back off and turn about after touching a part or a slot."""
+        """Back off and turn about after touching a part or a slot (asked after every one)."""
         return self.back_off_m / self.back_speed_mps + self.turn_s(180.0)

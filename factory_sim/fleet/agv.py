@@ -34,8 +34,8 @@ class Agv:
         and each generator between the clock and this loop would be resumed at every one.
         """
         run = self.run_
-        env, traffic, route_of = run.env, run.traffic, run.router.route
-        timeout, append, me = env.timeout, run.log.append, self.id
+        env, traffic, route_of, blocked = run.env, run.traffic, run.router.route, run.blocked
+        timeout, append, me, start_node = env.timeout, run.log.append, self.id, self.start_node
         while True:
             job = self._next_job()
             if job is None:
@@ -48,24 +48,32 @@ class Agv:
                 if not isinstance(step, str):   # a manoeuvre: stand at the dock that long
                     yield timeout(step)
                     continue
-                src = self.node or self.start_node
-                if src == step and self.node is not None:
+                node = self.node
+                if node is None:
+                    node = start_node
+                    append_enter = True
+                elif node == step:
                     continue
-                route = route_of(src, step)
-                leaves_field = step == self.start_node
-                while (start := traffic.request(me, route, env.now, not leaves_field)) is None:
-                    run.blocked.add(me)
-                    yield traffic.changed
-                run.blocked.discard(me)
+                else:
+                    append_enter = False
+                route = route_of(node, step)
+                ends_open = step != start_node   # a route back to the start leaves the field
                 now = env.now
+                start = traffic.request(me, route, now, ends_open)
+                if start is None:
+                    blocked.add(me)
+                    while (start := traffic.request(me, route, env.now, ends_open)) is None:
+                        yield traffic.changed
+                    blocked.discard(me)
+                    now = env.now
                 if start > now:
-                    append((now, "wait", me, src, start))
+                    append((now, "wait", me, node, start))
                     self.wait_s += start - now
                     yield timeout(start - now)
-                if self.node is None:
-                    append((start, "enter", me, src))
+                    now = env.now
+                if append_enter:
+                    append((start, "enter", me, node))
                 self.node = step   # from here on the AGV stands for its (claimed) destination
-                now = env.now
                 for here, there, depart, arrive in route.legs:
                     until = start + arrive
                     append((start + depart, "move", me, here, there, until))
@@ -75,7 +83,7 @@ class Agv:
                     yield timeout(delay)
                     now += delay   # the clock's own sum, so no need to ask it
                 self.distance_m += route.length_m
-                if leaves_field:
+                if not ends_open:
                     append((env.now, "exit", me, step))
                     self.node = None
             self.busy_s += env.now - began

@@ -33,34 +33,42 @@ def open_jobs(plant: Plant, occupied: set[str]) -> list[tuple[str, list[str] | N
     another AGV are left out.
     """
     jobs = []
-    free: dict = {}   # part type -> free destinations, worked out once per call
+    free = _FreeDestinations(plant)
     unread_can_go = None   # whether a part of unknown type could go anywhere, once per call
     claims = plant.claims
-
-    def free_for(ptype):
-        dests = free.get(ptype)
-        if dests is None:
-            dests = free[ptype] = plant.free_destinations(ptype)
-        return dests
-
+    # loops, not any(): this runs whenever an AGV is idle
     for place, part in plant.waiting.items():
         if place in claims or place in occupied:
             continue
-        ptype = plant.visible_type(part)
-        if ptype is None:
-            if unread_can_go is None:
-                unread_can_go = False
-                for t in plant.possible_types:   # a loop, not any(): this runs very often
-                    if free_for(t):
-                        unread_can_go = True
-                        break
-            if unread_can_go:
-                jobs.append((place, None))
+        if part.known:   # the only place dispatch looks at a type, and only once it is read
+            dests = free[part.type]
+            if dests:
+                jobs.append((place, dests))
             continue
-        dests = free_for(ptype)
-        if dests:
-            jobs.append((place, dests))
+        if unread_can_go is None:
+            unread_can_go = False
+            for ptype in plant.possible_types:
+                if free[ptype]:
+                    unread_can_go = True
+                    break
+        if unread_can_go:
+            jobs.append((place, None))
     return jobs
+
+
+class _FreeDestinations(dict):
+    """Part type -> the plant's free destinations for it, worked out when one dispatch first
+    asks."""
+
+    __slots__ = ("plant",)
+
+    def __init__(self, plant: Plant):
+        super().__init__()
+        self.plant = plant
+
+    def __missing__(self, ptype):
+        dests = self[ptype] = self.plant.free_destinations(ptype)
+        return dests
 
 
 class DispatchPolicy(Protocol):

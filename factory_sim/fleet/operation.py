@@ -57,7 +57,9 @@ class FleetRun:
         self.log: list[tuple] = []   # records as `results.RECORD_FIELDS` lays them out
         self.plant = Plant(self.env, floor, rng, self.log, delay, possible_types)
         self.router = router or router_for(floor, agv)
-        self.traffic = TRAFFIC_POLICIES[traffic](self.env, headway_s)
+        # a lone AGV meets nobody: every policy grants its routes at once, so book nothing
+        policy = TRAFFIC_POLICIES["none" if n_agvs == 1 else traffic]
+        self.traffic = policy(self.env, headway_s)
         self.dispatcher = DISPATCH_POLICIES[dispatch](self.router)
         start_node = floor.starts[start].node
         self.blocked: set[int] = set()   # AGVs whose route cannot be booked at any time yet

@@ -9,7 +9,9 @@ route never waits midway, so every finite window ends; and no route passes throu
 so an AGV standing still blocks only its own dock, which the dispatcher gives to nobody else
 (or, if it is idle, sends it away first). Waiting is therefore only ever for windows that end.
 
-Policy `none` reserves nothing: it exists to show that the audit catches collisions.
+Policy `none` reserves nothing: it exists to show that the audit catches collisions, and a
+fleet of one AGV uses it whatever the policy asked, since an AGV's windows never conflict with
+its own.
 """
 
 from __future__ import annotations
