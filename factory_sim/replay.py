@@ -6,8 +6,10 @@ Read by the animation, the live competition view and the fleet that stops on the
 from __future__ import annotations
 
 import bisect
+import math
 
 from factory_sim.floor import Floor
+from factory_sim.geometry import direction_deg
 
 
 class Replay:
@@ -42,6 +44,14 @@ class Replay:
 
     def agv_at(self, agv: int, t: float):
         """(x, y) of an AGV at time t, or None while it is off the field."""
+        pose = self.agv_pose(agv, t)
+        return None if pose is None else pose[:2]
+
+    def agv_pose(self, agv: int, t: float):
+        """(x, y, heading rad) of an AGV at time t, or None while it is off the field.
+
+        The heading is that of the edge it drives or last drove; one standing where it entered
+        faces along its first edge (east if it never moves)."""
         marks = self.present.get(agv, [])
         i = bisect.bisect_right([m[0] for m in marks], t) - 1
         if i < 0 or marks[i][1] is None:
@@ -49,10 +59,12 @@ class Replay:
         moves = self.moves.get(agv, [])
         j = bisect.bisect_right([m[0] for m in moves], t) - 1
         if j < 0 or moves[j][0] < marks[i][0]:
-            return marks[i][1]
+            ahead = moves[j + 1][2:] if j + 1 < len(moves) else None
+            return (*marks[i][1], 0.0 if ahead is None else math.radians(direction_deg(*ahead)))
         t0, t1, (x0, y0), (x1, y1) = moves[j]
         s = 1.0 if t >= t1 or t1 == t0 else (t - t0) / (t1 - t0)
-        return (x0 + s * (x1 - x0), y0 + s * (y1 - y0))
+        heading = math.radians(direction_deg((x0, y0), (x1, y1)))
+        return (x0 + s * (x1 - x0), y0 + s * (y1 - y0), heading)
 
     def parts_at(self, t: float) -> dict[int, tuple]:
         """part -> ((x, y), type letter) for every part on the floor at time t; "?" until read."""

@@ -1,14 +1,24 @@
 """`factory-sim patrol`: the working route, leak detection and the gas search with obstacles."""
 
+import dataclasses
 import json
 from pathlib import Path
 
+import numpy as np
+import pymunk
 import pytest
 
 from factory_sim.cli import main
 from factory_sim.config.shipped import load_amr, load_scenario, shipped_path
 from factory_sim.missions.patrol import run_patrol
 from factory_sim.search import STRATEGIES
+from factory_sim.world.footprint import FootprintChecker
+from factory_sim.world.space import add_obstacles
+
+
+def add_obstacles_to(space: pymunk.Space, obstacles) -> pymunk.Space:
+    add_obstacles(space, obstacles)
+    return space
 
 
 def run_json(capsys, *args):
@@ -104,18 +114,56 @@ def test_agvs_stop_where_they_are_at_the_alarm(fleet_patrols):
         assert min(xs) - 1.0 <= x <= max(xs) + 1.0 and min(ys) - 1.0 <= y <= max(ys) + 1.0
 
 
+def patrol_dict(result) -> dict:
+    """A patrol's JSON without what depends on the fleet or on the machine's speed."""
+    d = result.to_dict()
+    for key in ("fleet", "wall_time_s", "speed_over_real_time"):
+        d.pop(key)
+    return d
+
+
 def test_agvs_keep_working_when_asked_and_the_amr_does_the_same(fleet_patrols):
     stopped, working = fleet_patrols
     assert working.fleet.stopped_at_s is None and not working.fleet.stop_on_alarm
     assert max(r[0] for r in working.fleet.event_log.records) > stopped.fleet.stopped_at_s
     assert working.fleet.until_s == pytest.approx(working.sim_time_s)
     assert working.fleet.delivered >= stopped.fleet.delivered
-    assert working.fleet.collisions == 0
-    a, b = stopped.to_dict(), working.to_dict()
-    for d in (a, b):
-        for key in ("fleet", "wall_time_s", "speed_over_real_time"):
-            d.pop(key)
-    assert a == b    # the AMR does not see the AGVs: its patrol is the same either way
+    assert working.fleet.collisions == 0 and working.fleet.footprints == ()
+    scenario, source = load_scenario("patrol_factory.yaml")
+    alone = run_patrol(dataclasses.replace(scenario, fleet=None), load_amr(), max_time_s=150.0,
+                       source=source)
+    assert patrol_dict(working) == patrol_dict(alone)   # working AGVs are not seen
+
+
+def test_stopped_agvs_are_obstacles_the_search_sees_and_goes_round():
+    """Seed 1: an AGV stops on the search's way. The LIDAR maps it, the plan goes round it, and
+    the AMR never touches a stopped AGV; without the fleet the same search drives through."""
+    scenario, source = load_scenario("patrol_factory.yaml")
+    amr = load_amr()
+    seen = run_patrol(scenario, amr, seed=1, max_time_s=260.0, source=source)
+    alone = run_patrol(dataclasses.replace(scenario, fleet=None), amr, seed=1,
+                       max_time_s=260.0, source=source)
+    bodies = seen.fleet.footprints
+    assert len(bodies) == sum(p is not None for p in seen.fleet.positions) > 0
+    checker = FootprintChecker(add_obstacles_to(pymunk.Space(), bodies), amr)
+    after_alarm = seen.trace[seen.trace[:, 0] > seen.detection_time_s]
+    assert not any(checker.hits(tuple(row[1:4])) for row in after_alarm)
+    assert seen.collisions == 0 and seen.found
+    searched_alone = alone.trace[alone.trace[:, 0] > alone.detection_time_s, 1:4]
+    crossed = [b for b in bodies
+               if any(FootprintChecker(add_obstacles_to(pymunk.Space(), [b]), amr)
+                      .hits(tuple(pose)) for pose in searched_alone)]
+    assert crossed   # without the fleet the search drives where an AGV stands
+    for body in crossed:   # ... which the map of the run with the fleet holds as an obstacle
+        assert map_blocks_in(seen, body) and not map_blocks_in(alone, body)
+
+
+def map_blocks_in(result, body) -> bool:
+    """Whether the patrol's final map blocks any cell whose centre lies in `body`."""
+    frame, grid = result.map_frame, result.map_grid
+    rows, cols = np.nonzero(grid)
+    centres = frame.origin + (np.column_stack((cols, rows)) + 0.5) * frame.resolution_m
+    return any(body.contains(tuple(c)) for c in centres)
 
 
 def test_a_bad_fleet_section_is_one_line(tmp_path, capsys):

@@ -15,6 +15,8 @@ def test_replay_puts_each_agv_on_its_route_at_the_logged_times(field):
             mid = replay.agv_at(e["agv"], (e["t"] + e["until"]) / 2)
             a, b = field.pos[e["node"]], field.pos[e["to"]]
             assert math.isclose(math.dist(a, mid) + math.dist(mid, b), math.dist(a, b))
+            heading = replay.agv_pose(e["agv"], (e["t"] + e["until"]) / 2)[2]
+            assert math.isclose(heading, math.atan2(b[1] - a[1], b[0] - a[0]))
 
 
 def test_parts_are_grey_until_read_and_end_in_the_outgoing_warehouse(field):

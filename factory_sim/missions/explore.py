@@ -25,7 +25,7 @@ from factory_sim.robot import DiffDrive, Encoders, Odometry, PointFollower
 from factory_sim.robot.lidar import Lidar, ScanMapper
 from factory_sim.world import GridFrame, scenario_space, structuring_element
 from factory_sim.world.footprint import FootprintChecker
-from factory_sim.world.raycast import segments_of
+from factory_sim.world.raycast import obstacle_segments, segments_of
 
 from .navigate import GOAL_REACHED_M, ROUTE_SPACING_M, robot_radius_m
 
@@ -272,6 +272,11 @@ class MapNavigator:
                     and not self.route.found):
                 return None
         return None
+
+    def add_obstacles(self, obstacles) -> None:
+        """Obstacles that appear in the world (AGVs stopping): the LIDAR sees them from now on;
+        the map learns them as it scans them, like any other."""
+        self.segments = np.vstack([self.segments, obstacle_segments(obstacles)])
 
     def observe(self, before: Pose, pose: Pose, t_before: float, dt: float) -> None:
         """Scan what the LIDAR saw between two steps and replan if the path ahead is blocked."""

@@ -2,10 +2,12 @@
 stops where it is when the AMR raises the leak alarm (the factory's emergency stop).
 
 The fleet is the shift's (`shift.start_shift`: parts arriving continuously, the time-windowed
-traffic manager), on its own simpy clock that the patrol advances to its own time. Nothing the
-AGVs do reaches the AMR yet (the AMR does not see them), so the fleet's clock is advanced only
-when the patrol asks where the fleet is: at the alarm and at the end. An AGV halfway along an
-edge when the fleet stops stays there; its position is read from the event log.
+traffic manager), on its own simpy clock that the patrol advances to its own time. Until the
+alarm nothing the AGVs do reaches the AMR, so the fleet's clock is advanced only when the patrol
+asks where the fleet is: at the alarm and at the end. An AGV halfway along an edge when the
+fleet stops stays there; its pose is read from the event log, and from then on its body is an
+obstacle of the AMR's world: its LIDAR sees it, its map and planner go round it, and touching it
+is a collision. AGVs that keep working through the search are not seen.
 """
 
 from __future__ import annotations
@@ -15,12 +17,13 @@ from operator import itemgetter
 from pathlib import Path
 
 from factory_sim.audit import count_collisions
-from factory_sim.config.scenario import FleetConfig
+from factory_sim.config.scenario import FleetConfig, ObstacleConfig
 from factory_sim.config.shipped import load_layout
 from factory_sim.floor import Floor
 from factory_sim.replay import Replay
 from factory_sim.results import EventLog
 from factory_sim.shift import start_shift
+from factory_sim.world.footprint import rectangle
 
 
 @dataclass(frozen=True)
@@ -35,6 +38,8 @@ class FleetOutcome:
     delivered: int
     collisions: int
     positions: tuple[tuple[float, float] | None, ...]
+    #: the bodies of the AGVs standing on the floor once the fleet stopped, as obstacles
+    footprints: tuple[ObstacleConfig, ...]
     floor: Floor
     event_log: EventLog
 
@@ -67,24 +72,41 @@ class SharedFleet:
         if self.stopped_at is None and t > self.run.env.now:
             self.run.env.run(until=t)
 
-    def alarm(self, t: float) -> None:
-        """The leak alarm at `t`: every AGV stops where it is, if the fleet stops on alarms."""
+    def alarm(self, t: float) -> tuple[ObstacleConfig, ...]:
+        """The leak alarm at `t`: every AGV stops where it is, if the fleet stops on alarms.
+        Returns the bodies of the AGVs now standing on the floor (none if they keep working)."""
         self.advance(t)
-        if self.stop_on_alarm:
-            self.stopped_at = t
+        if not self.stop_on_alarm:
+            return ()
+        self.stopped_at = t
+        return self._replay(t)[1]
+
+    def _replay(self, until: float) -> tuple[EventLog, tuple[ObstacleConfig, ...], Replay]:
+        """The log up to `until`, the footprints of the AGVs stopped there, and its replay."""
+        # An AGV logs a move when it plans it, possibly to start a little later: what would
+        # have begun after the clock stopped did not happen.
+        log = EventLog(sorted((r for r in self.run.log if r[0] <= until), key=itemgetter(0)))
+        replay = Replay(list(log), self.floor)
+        footprints = ()
+        if self.stopped_at is not None:
+            agv = self.run.agv
+            poses = [replay.agv_pose(a.id, until) for a in self.run.agvs]
+            footprints = tuple(
+                ObstacleConfig(name=f"agv_{k}", kind="polygon",
+                               points=rectangle(pose, agv.length_m, agv.width_m))
+                for k, pose in enumerate(poses) if pose is not None)
+        return log, footprints, replay
 
     def outcome(self, end_s: float) -> FleetOutcome:
         """The fleet at the patrol's end `end_s` (or where it stopped)."""
         self.advance(end_s)
         until = self.run.env.now
-        # An AGV logs a move when it plans it, possibly to start a little later: what would
-        # have begun after the clock stopped did not happen.
-        log = EventLog(sorted((r for r in self.run.log if r[0] <= until), key=itemgetter(0)))
-        replay = Replay(list(log), self.floor)
+        log, footprints, replay = self._replay(until)
         return FleetOutcome(
             layout=self.floor.source, agvs=self.config.agvs,
             stop_on_alarm=self.stop_on_alarm, stopped_at_s=self.stopped_at,
             until_s=until, delivered=self.run.plant.in_outgoing,
             collisions=count_collisions(log.records, self.floor, until=until),
             positions=tuple(replay.agv_at(a.id, until) for a in self.run.agvs),
+            footprints=footprints,
             floor=self.floor, event_log=log)

@@ -238,8 +238,11 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
         rows.append([now + dt, *pose, *raw, *filtered, STATES.index(state)])
         if state == "route" and reading >= threshold:
             detection_time, detection_xy = now + dt, (float(pose[0]), float(pose[1]))
-            if fleet is not None:
-                fleet.alarm(detection_time)
+            if fleet is not None:   # stopped AGVs are obstacles of the search from now on
+                stopped = fleet.alarm(detection_time)
+                if stopped:
+                    body.add_obstacles(stopped)
+                    nav.add_obstacles(stopped)
             seeker.begin(pose, reading, now + dt)
             state = seeker.phase
 

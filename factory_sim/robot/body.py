@@ -41,6 +41,10 @@ class AmrBody:
         n = len(self.sensors.names)
         self.raw, self.filtered = np.zeros(n), np.zeros(n)
 
+    def add_obstacles(self, obstacles) -> None:
+        """Obstacles that appear where the body stands now (AGVs stopping round it)."""
+        self.checker.add_obstacles(obstacles, self.pose)
+
     @property
     def collisions(self) -> int:
         return self.checker.collisions

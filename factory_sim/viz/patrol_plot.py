@@ -17,9 +17,13 @@ FIELD_CELL_M = 0.05
 
 
 def _draw_fleet(ax, fleet) -> None:
-    """The AGVs' guide lines, faint, and each AGV where it stopped (or was at the end)."""
+    """The AGVs' guide lines, faint, and each AGV where it stopped (its body, an obstacle of
+    the search) or was at the end."""
     for line in fleet.floor.layout.lines:
         ax.plot(*zip(*line.points, strict=True), color="white", lw=0.8, alpha=0.5, zorder=1.5)
+    for body in fleet.footprints:
+        ax.add_patch(Polygon(body.vertices(), closed=True, fc="#e377c2", ec="black", lw=0.6,
+                             alpha=0.6, zorder=5))
     at = [p for p in fleet.positions if p is not None]
     if at:
         when = (f"stopped at the alarm, {fleet.stopped_at_s:.1f} s"

@@ -7,11 +7,26 @@ the scenario's true geometry says whether the robot actually touched something.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterable
+
 import pymunk
 
 from factory_sim.config.amr import AmrConfig
+from factory_sim.config.scenario import ObstacleConfig
+from factory_sim.world.space import add_obstacles
 
 Pose = tuple[float, float, float]
+
+
+def rectangle(pose: Pose, length_m: float, width_m: float) -> tuple[tuple[float, float], ...]:
+    """The corners, counter-clockwise, of a `length_m` x `width_m` body (length along the
+    heading) centred at `pose`."""
+    x, y, heading = pose
+    c, s = math.cos(heading), math.sin(heading)
+    hl, hw = length_m / 2, width_m / 2
+    return tuple((x + c * u - s * v, y + s * u + c * v)
+                 for u, v in ((-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw)))
 
 
 class FootprintChecker:
@@ -23,10 +38,10 @@ class FootprintChecker:
     """
 
     def __init__(self, space: pymunk.Space, amr_cfg: AmrConfig) -> None:
-        hl, hw = amr_cfg.length_m / 2, amr_cfg.width_m / 2
         self._space = space
         self._body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self._shape = pymunk.Poly(self._body, [(-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw)])
+        self._shape = pymunk.Poly(self._body,
+                                  rectangle((0.0, 0.0, 0.0), amr_cfg.length_m, amr_cfg.width_m))
         self._touching = False
         self.collisions = 0
 
@@ -37,6 +52,13 @@ class FootprintChecker:
         # The body is not simulated, so the shape's cached bounding box follows it only here.
         self._shape.cache_bb()
         return bool(self._space.shape_query(self._shape))
+
+    def add_obstacles(self, obstacles: Iterable[ObstacleConfig], pose: Pose) -> None:
+        """Obstacles that appear while the robot stands at `pose` (AGVs stopping): one that
+        appears on the robot is not a collision of the robot's making, leaving it and coming
+        back is."""
+        add_obstacles(self._space, obstacles)
+        self.start(pose)
 
     def start(self, pose: Pose) -> bool:
         """Take the initial pose: a robot placed in contact has not collided, but leaving and

@@ -17,12 +17,13 @@ the last bit, and they agree with pymunk to rounding except for rays that graze 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from functools import cache
 
 import numpy as np
 import pymunk
 
-from factory_sim.config.scenario import ScenarioConfig
+from factory_sim.config.scenario import ObstacleConfig, ScenarioConfig
 
 from .space import scenario_obstacles
 
@@ -33,8 +34,13 @@ def segments_of(scenario: ScenarioConfig) -> np.ndarray:
     These are the scenario's obstacles and the walls that fence its floor, so casting against
     them sees what a pymunk query of that space sees from any point of free space.
     """
+    return obstacle_segments(scenario_obstacles(scenario))
+
+
+def obstacle_segments(obstacles: Iterable[ObstacleConfig]) -> np.ndarray:
+    """The directed edges (x0, y0, x1, y1) of the obstacles' outlines, as (M, 4)."""
     edges = []
-    for ob in scenario_obstacles(scenario):
+    for ob in obstacles:
         pts = ob.vertices()
         edges += [(*a, *b) for a, b in zip(pts, pts[1:] + pts[:1], strict=True)]
     return np.array(edges, dtype=float).reshape(-1, 4)
