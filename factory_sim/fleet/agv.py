@@ -48,15 +48,11 @@ class Agv:
                 if not isinstance(step, str):   # a manoeuvre: stand at the dock that long
                     yield timeout(step)
                     continue
-                node = self.node
-                if node is None:
-                    node = start_node
-                    append_enter = True
-                elif node == step:
+                entering = self.node is None
+                src = start_node if entering else self.node
+                if src == step and not entering:
                     continue
-                else:
-                    append_enter = False
-                route = route_of(node, step)
+                route = route_of(src, step)
                 ends_open = step != start_node   # a route back to the start leaves the field
                 now = env.now
                 start = traffic.request(me, route, now, ends_open)
@@ -67,12 +63,12 @@ class Agv:
                     blocked.discard(me)
                     now = env.now
                 if start > now:
-                    append((now, "wait", me, node, start))
+                    append((now, "wait", me, src, start))
                     self.wait_s += start - now
                     yield timeout(start - now)
                     now = env.now
-                if append_enter:
-                    append((start, "enter", me, node))
+                if entering:
+                    append((start, "enter", me, src))
                 self.node = step   # from here on the AGV stands for its (claimed) destination
                 for here, there, depart, arrive in route.legs:
                     until = start + arrive
