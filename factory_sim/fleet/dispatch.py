@@ -7,6 +7,7 @@ class and one registry line.
 
 from __future__ import annotations
 
+from collections.abc import Set as AbstractSet
 from typing import NamedTuple, Protocol
 
 from factory_sim.plant import Plant
@@ -25,7 +26,7 @@ class Job(NamedTuple):
     dest: str | None = None
 
 
-def open_jobs(plant: Plant, occupied: set[str]) -> list[tuple[str, list[str] | None]]:
+def open_jobs(plant: Plant, occupied: AbstractSet[str]) -> list[tuple[str, list[str] | None]]:
     """(source place, candidate destinations) pairs an idle AGV could take now.
 
     Candidates are None for a part whose type nobody has read yet; such a part is offered if a
