@@ -132,7 +132,10 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
         raise RoundError(f"--routes: {routes!r} is not a route source (use router or tables)")
     router = None
     if routes == "tables":
-        router = table_router_for(floor, agv_cfg, start)
+        try:
+            router = table_router_for(floor, agv_cfg, start)
+        except ValueError as err:   # a floor or robot the table format cannot express
+            raise RoundError(f"--routes tables: {err}") from None
     run = FleetRun(floor, agv_cfg, agvs, start, rng, ROUND_TYPES[round],
                    delay or floor.layout.processing, dispatch=dispatch, traffic=traffic,
                    router=router)

@@ -85,6 +85,18 @@ def test_shift_reports_throughput_and_writes_a_plot(tmp_path):
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 
+def test_thesis_times_only_beside_rounds_on_the_thesis_field():
+    p = run("round", "3", "--layout", "layouts/factory_grid.yaml", "--robot",
+            "robots/factory_agv.yaml")
+    assert p.returncode == 0, p.stderr
+    assert "Thesis best" not in p.stdout and "2:58.00" not in p.stdout
+
+
+def test_one_agv_is_one_agv():
+    p = run("shift", "--agvs", "1", "--hours", "0.1")
+    assert p.returncode == 0 and p.stdout.startswith("1 AGV, ")
+
+
 def test_shift_refuses_a_negative_length():
     p = run("shift", "--hours", "-1")
     assert p.returncode == 2 and "--hours" in p.stderr and "Traceback" not in p.stderr
@@ -108,6 +120,10 @@ def test_round_animation_is_a_gif_with_a_frame_per_second(tmp_path):
     (["round", "1", "--robot", "robots/thesis_amr.yaml"], "this is an AMR"),
     (["round", "1", "--layout", "layouts/thesis_planning_1.yaml"], "this is a scenario map"),
     (["plan", "--layout", "layouts/robot_at_factory_lite.yaml"], "this is a floor layout"),
+    (["round", "3", "--layout", "layouts/factory_grid.yaml", "--robot", "robots/factory_agv.yaml",
+      "--routes", "tables"], "back_off_m: 0.5 m"),
+    (["export-routes", "--layout", "layouts/factory_grid.yaml", "--robot",
+      "robots/factory_agv.yaml"], "back_off_m: 0.5 m"),
 ])
 def test_mistakes_users_make_are_one_line(args, needle):
     p = run(*args)

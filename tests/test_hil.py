@@ -312,6 +312,27 @@ def test_the_command_runs_a_round_in_the_loop(capsys, monkeypatch, firmware_dir,
     assert png.read_bytes().startswith(b"\x89PNG")
 
 
+@needs_host_tools
+def test_a_round_the_firmware_stops_short_says_why(capsys, monkeypatch, firmware_dir):
+    """A machine slower than the firmware's trip back to it: the firmware finds no part at the
+    output and stops; the table shows the score, stderr says where and why."""
+    monkeypatch.setattr(builds, "FIRMWARE_DIR", firmware_dir)
+    assert main(["round", "3", "--boxes", "RGBB", "--firmware", "host",
+                 "--machine-delay", "fixed:30"]) == 0
+    out, err = capsys.readouterr()
+    assert "0/4" in out or "1/4" in out
+    assert err.count("\n") == 1 and "the firmware stopped (error)" in err
+    assert "still being processed" in err
+
+
+def test_options_the_firmware_does_not_use_are_refused(capsys):
+    for option, value in (("--traffic", "none"), ("--dispatch", "in-order"),
+                          ("--routes", "tables")):
+        assert main(["round", "3", "--firmware", "host", option, value]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and f"{option}: not used with --firmware" in err
+
+
 # --- the AVR image in simavr -------------------------------------------------------------------
 
 @pytest.fixture(scope="module")

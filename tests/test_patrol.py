@@ -26,6 +26,21 @@ def run_json(capsys, *args):
     return json.loads(capsys.readouterr().out)
 
 
+def test_a_declared_source_is_a_success_only_near_the_leak(capsys):
+    """`success` is the studies' verdict; the text calls a declaration outside it a miss."""
+    for args in (["--search", "plume_fit"], ["--search", "thesis"]):
+        d = run_json(capsys, *args)
+        assert d["success"] == (d["found"] and d["source_error_m"] <= 1.0
+                                and d["min_distance_to_source_m"] <= 0.5)
+        assert main(["patrol", *args]) == 0
+        assert ("a miss" in capsys.readouterr().out) == (d["found"] and not d["success"])
+
+
+def test_a_leak_after_the_end_of_the_run_is_said(capsys):
+    assert main(["patrol", "--leak-time", "100", "--max-time", "30"]) == 0
+    assert "the leak starts at 100 s, after the run's end" in capsys.readouterr().out
+
+
 def test_patrol_without_arguments_detects_and_finds(capsys, tmp_path):
     plot, trace = tmp_path / "p.png", tmp_path / "p.csv"
     assert main(["patrol", "--plot", str(plot), "--trace", str(trace)]) == 0

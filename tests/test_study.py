@@ -77,6 +77,21 @@ def stored(folder: Path) -> dict[str, tuple[str, str | None]]:
     ("kind: patrol\nfixed: {route: north}\n", ":2: fixed.route", "not in the study's routes"),
     ("kind: shift\nfixed: {layout: no_such_floor.yaml}\n", ":2: fixed.layout", "no such file"),
     ("kind: shift\nrepeats: 0\n", ":2: repeats", "must be >= 1"),
+    # a patrol's leaks are checked against the scenario each run uses
+    ("kind: patrol\nfixed:\n  leak: [3.0, 3.5]\n", ":3: fixed.leak",
+     "leak (3.00, 3.50) is inside obstacle 'press_1' of patrol_factory.yaml"),
+    ("kind: patrol\ngrid:\n  leak:\n    - [1.5, 1.2]\n    - [25.0, 3.0]\n", ":5: grid.leak[1]",
+     "leak (25.00, 3.00) is off the floor"),
+    # the leak fits one layout of the grid and not the other (thesis_gas_2 is 10 x 10 m)
+    ("kind: patrol\nfixed: {leak: [12.0, 8.6]}\ngrid:\n  layout: [patrol_factory.yaml, "
+     "thesis_gas_2.yaml]\n", ":2: fixed.leak", "is off the floor [0.00, 10.00] x [0.00, 10.00] "
+     "of thesis_gas_2.yaml"),
+    ("kind: patrol\nsamples:\n  count: 6\n  leak: {choice: [[1.5, 1.2], [3.0, 3.5]]}\n",
+     ":4: samples.leak", "inside obstacle 'press_1'"),
+    ("kind: patrol\nsamples:\n  count: 3\n  layout: {choice: [patrol_factory.yaml]}\n"
+     "  leak: free_floor\n", ":5: samples.leak", "free_floor needs one layout"),
+    ("kind: patrol\nfixed: {layout: factory_grid.yaml}\n", ":2: fixed.layout",
+     "needs a scenario map"),
 ])
 def test_a_bad_study_file_is_named_by_file_line_and_field(tmp_path, text, where, problem):
     path = write(tmp_path, text)
@@ -162,16 +177,21 @@ def test_a_study_stores_each_run_once_and_resumes_without_redoing(tmp_path):
 
 
 def test_a_failing_run_is_recorded_and_the_study_goes_on(tmp_path):
-    # (4.0, 3.0) is inside press_1: the run itself refuses the leak; the others run.
-    text = ("kind: patrol\nfixed: {max_time: 30, leak_time: 0}\n"
-            "grid: {leak: [[4.0, 3.0], [7.0, 1.2]]}\n")
+    """A layout edited after the study was read: its runs refuse to compute on a file that is
+    not the one the study was planned with; the others run."""
+    edited = tmp_path / "edited.yaml"
+    edited.write_text(Path(shipped_path("layouts", "factory_grid.yaml")).read_text()
+                      + "\n# a copy\n")
+    text = ("kind: shift\nfixed: {hours: 0.1, agvs: 2}\n"
+            "grid: {layout: [edited.yaml, factory_grid.yaml]}\n")
     study = load_study(write(tmp_path, text))
+    edited.write_text(edited.read_text() + "\n# edited\n")
     with ResultStore(tmp_path / "out") as store:
         progress = run_study(study, store, workers=1)
         rows = store.rows()
     assert (progress.ran, progress.failed) == (2, 1)
-    bad, good = rows
-    assert bad.status == "error" and "inside obstacle 'press_1'" in bad.error
+    bad, good = sorted(rows, key=lambda row: row.status)
+    assert bad.status == "error" and "edited.yaml" in bad.error
     assert good.status == "ok" and good.metrics["collisions"] == 0
 
 

@@ -27,3 +27,11 @@ def test_parts_are_grey_until_read_and_end_in_the_outgoing_warehouse(field):
     assert len(final) == 4 and all(c == "B" for _, c in final.values())
     outgoing = {p.part_at for p in field.places_of_kind("outgoing")}
     assert {p for p, _ in final.values()} == outgoing
+
+
+def test_no_two_agvs_of_a_picture_share_a_colour():
+    from factory_sim.viz.floor_plot import PART_COLOURS, agv_colour
+    for fleet in range(1, 21):
+        colours = [agv_colour(a, fleet) for a in range(fleet)]
+        assert len(set(colours)) == fleet
+        assert not set(colours) & set(PART_COLOURS.values())

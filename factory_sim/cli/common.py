@@ -37,6 +37,11 @@ def parse_xy(text: str, option: str) -> tuple[float, float]:
     return x, y
 
 
+def count(n: int, noun: str) -> str:
+    """'1 AGV', '3 AGVs': a number and its noun, in the plural unless it is one."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 def seed(text: str) -> int:
     """A run's seed: a non-negative integer."""
     try:

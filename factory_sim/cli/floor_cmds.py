@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from factory_sim import shift
 from factory_sim.competition import ROUTE_SOURCES, SLOT_S, THESIS_BEST_S, run_round
 from factory_sim.config.layout import DelayConfig
-from factory_sim.config.shipped import load_layout
+from factory_sim.config.shipped import DEFAULT_LAYOUT, load_layout
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES
 from factory_sim.fleet.traffic import TRAFFIC_POLICIES
 from factory_sim.floor import Floor
@@ -18,6 +19,7 @@ from .common import (
     UsageError,
     add_common_options,
     bounded_int,
+    count,
     hours,
     output,
     progress_bar,
@@ -115,7 +117,7 @@ def cmd_round(args) -> int:
             "rounds": [r.to_dict() for r in results]}
         print(json.dumps(out))
     else:
-        print(round_table(results))
+        print(round_table(results, thesis_field=Path(source).name == DEFAULT_LAYOUT))
     if args.events:
         lines = [json.dumps({"round": r.round, **e}) for r in results for e in r.event_log]
         write_atomic(args.events, "\n".join(lines) + "\n")
@@ -144,19 +146,34 @@ def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
     """`round --firmware`: the firmware drives the kit robot on the continuous level."""
     from factory_sim.config.shipped import load_agv
     from factory_sim.hil.builds import FirmwareMissing, firmware_command
+    from factory_sim.hil.kit_robot import STEP_S
     from factory_sim.hil.round_loop import run_hil_round
     if args.agvs != 1:
         raise UsageError("--firmware: drives one AGV (drop --agvs)")
     if args.animate:
         raise UsageError("--animate: not available with --firmware (use --plot)")
+    for option, value, default in (("--dispatch", args.dispatch, "nearest"),
+                                   ("--traffic", args.traffic, "windows"),
+                                   ("--routes", args.routes, "router")):
+        if value != default:
+            raise UsageError(f"{option}: not used with --firmware (the firmware plans its own "
+                             "round on its route tables)")
     try:
         command = firmware_command(args.firmware, args.start, build=True)
     except (FirmwareMissing, ValueError) as err:
         raise UsageError(str(err)) from None
     robot = load_agv(args.robot)
-    return [run_hil_round(command, n, args.boxes, args.start, args.rules, args.seed,
-                          floor=floor, robot=robot, delay=delay, firmware=args.firmware)
-            for n in rounds]
+    results = [run_hil_round(command, n, args.boxes, args.start, args.rules, args.seed,
+                             floor=floor, robot=robot, delay=delay, firmware=args.firmware)
+               for n in rounds]
+    for r in results:   # the table shows the score; say why a round stopped short
+        status = r.firmware
+        if status["state"] != "running":
+            print(f"round {r.round}: the firmware stopped ({status['state']}) "
+                  f"{status['steps'] * STEP_S:.1f} s into the round; scored as it stood"
+                  + (" (it picks from a machine as it arrives: a part still being processed "
+                     "is not there)" if delay is not None else ""), file=sys.stderr)
+    return results
 
 
 def cmd_shift(args) -> int:
@@ -171,8 +188,9 @@ def cmd_shift(args) -> int:
         print(json.dumps(result.to_dict()))
     else:
         n = result.agvs
-        print(f"{n} AGVs, {result.hours:g} h on {Path(source).name}: {result.delivered} parts "
-              f"delivered, {result.throughput_per_h:.1f} per hour; utilisation "
+        print(f"{count(n, 'AGV')}, {result.hours:g} h on {Path(source).name}: "
+              f"{count(result.delivered, 'part')} delivered, {result.throughput_per_h:.1f} per "
+              "hour; utilisation "
               f"{100 * sum(result.utilisation) / n:.0f} % on average; waiting "
               f"{sum(result.waiting_s) / n / 60:.1f} min per AGV; collisions "
               f"{result.collisions}, deadlocks {result.deadlocks}")
@@ -194,17 +212,21 @@ def _clock(t: float) -> str:
     return f"{int(t // 60)}:{t % 60:05.2f}"
 
 
-def round_table(results) -> str:
-    """A table like the thesis' Table 6.1, with the thesis' real-field times beside ours."""
+def round_table(results, thesis_field: bool = True) -> str:
+    """A table like the thesis' Table 6.1; on the thesis' field, with its real-field times
+    beside ours."""
     width = max(7, *(len(r.boxes) + 2 for r in results))
-    rows = [f"{'Round':<6}{'Boxes':<{width}}{'AGVs':<5}{'Score':<8}{'Time':<10}"
-            f"{'Thesis best':<13}{'Distance, all AGVs':<20}Collisions/Deadlocks"]
+    thesis = f"{'Thesis best':<13}" if thesis_field else ""
+    rows = [f"{'Round':<6}{'Boxes':<{width}}{'AGVs':<5}{'Score':<8}{'Time':<10}{thesis}"
+            f"{'Distance, all AGVs':<20}Collisions/Deadlocks"]
     for r in results:
         time = _clock(r.time_s) if r.finished else f">{_clock(SLOT_S)}"
+        best = f"{_clock(THESIS_BEST_S[r.round]):<13}" if thesis_field else ""
         rows.append(f"{r.round:<6}{r.boxes:<{width}}{r.agvs:<5}{f'{r.score}/{r.max_score}':<8}"
-                    f"{time:<10}{_clock(THESIS_BEST_S[r.round]):<13}"
-                    f"{f'{sum(r.distance_m):.1f} m':<20}{r.collisions}/{r.deadlocks}")
-    rules = results[0].rules
-    rows.append(f"rules {rules}, start {results[0].start}, seed {results[0].seed}; thesis best: "
-                "one AGV on the real field, FNR 2019 (Table 6.1)")
+                    f"{time:<10}{best}{f'{sum(r.distance_m):.1f} m':<20}"
+                    f"{r.collisions}/{r.deadlocks}")
+    first = results[0]
+    rows.append(f"rules {first.rules}, start {first.start}, seed {first.seed}"
+                + ("; thesis best: one AGV on the real field, FNR 2019 (Table 6.1)"
+                   if thesis_field else ""))
     return "\n".join(rows)

@@ -10,7 +10,7 @@ from factory_sim.missions.patrol import check_leak, run_patrol
 from factory_sim.planning import PLANNERS
 from factory_sim.search import STRATEGIES
 
-from .common import UsageError, add_common_options, output, parse_xy, write_atomic
+from .common import UsageError, add_common_options, count, output, parse_xy, write_atomic
 
 DEFAULT_PATROL = "patrol_factory.yaml"
 
@@ -92,23 +92,28 @@ def cmd_patrol(args) -> int:
 def _summary(r, name: str) -> str:
     d = r.to_dict()
     if not d["detected"]:
+        late = d["leak_time_s"] >= d["sim_time_s"]
         return (f"{d['search']} on {name}: leak at {tuple(d['leak'])} not detected in "
-                f"{d['sim_time_s']:.1f} s ({d['path_length_m']:.1f} m driven)")
+                f"{d['sim_time_s']:.1f} s ({d['path_length_m']:.1f} m driven)"
+                + (f"; the leak starts at {d['leak_time_s']:g} s, after the run's end "
+                   "(--leak-time, --max-time)" if late else ""))
     text = (f"{d['search']} on {name}: detected at {d['detection_time_s']:.1f} s "
             f"(leak from {d['leak_time_s']:g} s); ")
     if d["found"]:
         text += (f"source declared at {d['found_time_s']:.1f} s, {d['source_error_m']:.2f} m "
-                 "from the leak")
+                 "from the leak" + ("" if d["success"] else
+                                    " (a miss: success is declaring it within 1 m, having come "
+                                    "within 0.5 m)"))
     else:
         text += f"source not found by {d['sim_time_s']:.1f} s"
     text += (f"; ends {d['final_distance_to_source_m']:.2f} m from it, driven "
              f"{d['path_length_m']:.1f} m ({d['search_path_length_m']:.1f} m searching), "
-             f"{d['collisions']} collisions, {d['replans']} replans, "
+             f"{count(d['collisions'], 'collision')}, {count(d['replans'], 'replan')}, "
              f"{d['speed_over_real_time']:.0f}x real time")
     fleet = d["fleet"]
     if fleet is not None:
-        text += (f"; {fleet['agvs']} AGVs delivered {fleet['delivered']} parts"
+        text += (f"; {count(fleet['agvs'], 'AGV')} delivered {count(fleet['delivered'], 'part')}"
                  + (f" and stopped at the alarm ({fleet['stopped_at_s']:.1f} s)"
                     if fleet["stopped_at_s"] is not None else ", working on") +
-                 f", {fleet['collisions']} AGV collisions")
+                 f", {count(fleet['collisions'], 'AGV collision')}")
     return text

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from factory_sim.study import ResultStore, load_study, run_study
+from factory_sim.study.execute import check_backend
 from factory_sim.study.report import fleet_knees, summarise, table, write_csvs
 from factory_sim.study.store import STORE_NAME
 
@@ -46,11 +47,14 @@ def add_parsers(sub) -> None:
 
 
 def cmd_study(args) -> int:
+    # Everything that can refuse the study does so before anything is created.
     study = load_study(args.file, seed=args.seed)
+    check_backend(args.dask)
     if args.dry_run:
         stored = 0
         if (Path(args.output) / STORE_NAME).is_file():
             with ResultStore(args.output, create=False) as store:
+                store.check_kind(study)
                 stored = len(store.finished_keys() & set(study.keys))
         if args.json:
             print(json.dumps({"study": study.name, "kind": study.kind, "runs": len(study.runs),
@@ -63,7 +67,7 @@ def cmd_study(args) -> int:
         bar = progress_bar(f"{study.name}")
         try:
             progress = run_study(study, store, workers=args.workers, dask=args.dask,
-                                 progress=bar)
+                                 progress=bar, notice=_note)
         except KeyboardInterrupt:
             done = len(store.finished_keys() & set(study.keys))
             if bar is not None:
@@ -80,6 +84,10 @@ def cmd_study(args) -> int:
     print(f"{study.name}: {progress.total} runs, {progress.already_stored} were stored, "
           f"ran {progress.ran}{failed}; results in {args.output}")
     return 0
+
+
+def _note(text: str) -> None:
+    print(f"factory-sim: note: {text}", file=sys.stderr)
 
 
 def cmd_report(args) -> int:

@@ -28,6 +28,7 @@ from factory_sim.config.shipped import shipped_path
 from factory_sim.robot import PointFollower, spline_route
 from factory_sim.robot.body import AmrBody
 from factory_sim.search import STRATEGIES, make_strategy
+from factory_sim.search.harness import is_success
 from factory_sim.world.plume import Leak, make_plume
 
 from .explore import MapNavigator
@@ -89,6 +90,12 @@ class PatrolResult:
             return None
         return math.dist(self.source_estimate, self.leak_xy)
 
+    @property
+    def success(self) -> bool:
+        """The verdict of the studies and the search benchmark: the robot came within 0.5 m of
+        the source and declared it within 1.0 m of the truth."""
+        return is_success(self.found, self.source_error_m, self.min_distance_to_source_m)
+
     def to_dict(self) -> dict:
         """The scalar outcome, JSON-ready."""
         def r(v, n=3):
@@ -100,6 +107,7 @@ class PatrolResult:
                 "leak_time_s": self.leak_time_s, "threshold": self.threshold,
                 "detected": self.detected, "detection_time_s": r(self.detection_time_s),
                 "detection_xy": pt(self.detection_xy), "found": self.found,
+                "success": self.success,
                 "found_time_s": r(self.found_time_s),
                 "source_estimate": pt(self.source_estimate),
                 "source_error_m": r(self.source_error_m, 4),

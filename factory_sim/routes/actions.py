@@ -30,7 +30,8 @@ class Op(IntEnum):
 #: what the argument of each opcode counts; opcodes missing here take no argument
 ARG_MEANING = {Op.FOLLOW_CENTRE: "crossings", Op.FOLLOW_LEFT: "crossings",
                Op.FOLLOW_RIGHT: "crossings", Op.TURN_LEFT: "lines", Op.TURN_RIGHT: "lines",
-               Op.BACK: f"{DISTANCE_UNIT_MM} mm", Op.FORWARD: f"{DISTANCE_UNIT_MM} mm"}
+               Op.BACK: f"units of {DISTANCE_UNIT_MM} mm",
+               Op.FORWARD: f"units of {DISTANCE_UNIT_MM} mm"}
 FOLLOWS = (Op.FOLLOW_CENTRE, Op.FOLLOW_LEFT, Op.FOLLOW_RIGHT)
 
 

@@ -79,6 +79,10 @@ def build_tables(floor: Floor, agv: AgvConfig, start: str = "sw",
     `every_move` of every move between two places, which a fleet's dispatcher may ask for."""
     if start not in floor.starts:
         raise ValueError(f"{start!r} is not a start area (use {' or '.join(floor.starts)})")
+    if not 1 <= _units(agv.back_off_m) <= ARG_MAX:
+        raise ValueError(f"robot {agv.name!r}: back_off_m: {agv.back_off_m:g} m is not a back-off "
+                         f"a table can hold (a BACK action counts 1..{ARG_MAX} units of "
+                         f"{DISTANCE_UNIT_MM} mm)")
     start_node = floor.starts[start].node
     router = router_for(floor, agv)
     machine_of = {m.input: m for m in floor.machines} | {m.output: m for m in floor.machines}

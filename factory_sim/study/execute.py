@@ -15,6 +15,7 @@ import sys
 import threading
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 
 from .runs import execute
@@ -41,18 +42,35 @@ class StudyProgress:
 
 def run_study(study: Study, store: ResultStore, *, workers: int | None = None,
               dask: str | None = None,
-              progress: Callable[[int, int], None] | None = None) -> StudyProgress:
+              progress: Callable[[int, int], None] | None = None,
+              notice: Callable[[str], None] | None = None) -> StudyProgress:
     """Run every run of `study` that `store` does not hold yet, storing each as it finishes.
 
     `workers` defaults to every core; `dask` is a scheduler address or "local" for a local
-    cluster of `workers` processes. `progress(done, total)` is called as runs finish.
+    cluster of `workers` processes. `progress(done, total)` is called as runs finish, and
+    `notice(text)` once the study starts, if starting it changes what the folder reports
+    (another seed's plan replaced: `ResultStore.seed_change`).
     """
+    check_backend(dask)
+    workers = workers or os.cpu_count() or 1
+    # A cluster is reached before the folder is touched, so one that cannot be leaves the
+    # folder's plan as it was; none is started when every run is stored already.
+    missing = any(r.key not in store.finished_keys() for r in study.runs)
+    with _connect(dask, workers) if dask is not None and missing else nullcontext() as client:
+        return _run(study, store, workers, client, progress, notice)
+
+
+def _run(study: Study, store: ResultStore, workers: int, client, progress, notice
+         ) -> StudyProgress:
     store.lock()
+    store.check_kind(study)
+    change = store.seed_change(study)
     store.begin(study)
+    if change is not None and notice is not None:
+        notice(change)
     stored = store.finished_keys()
     pending = [r for r in study.runs if r.key not in stored]
     already = len(study.runs) - len(pending)
-    workers = workers or os.cpu_count() or 1
     counts = {"ran": 0, "failed": 0}
 
     def finished(run: Run, outcome) -> None:
@@ -66,12 +84,27 @@ def run_study(study: Study, store: ResultStore, *, workers: int | None = None,
     if progress is not None:
         progress(already, len(study.runs))
     if pending:
-        if dask is None:
+        if client is None:
             _run_local(study.kind, pending, workers, finished)
         else:
-            _run_dask(study.kind, pending, workers, finished, dask)
+            _run_dask(study.kind, pending, client, finished)
     return StudyProgress(total=len(study.runs), already_stored=already, ran=counts["ran"],
                          failed=counts["failed"])
+
+
+def check_backend(dask: str | None) -> None:
+    """Refuse, before anything is stored, a backend this machine cannot start."""
+    if dask is not None:
+        _distributed()
+
+
+def _distributed():
+    """Dask's distributed package, which only the `dask` extra installs."""
+    try:
+        import distributed
+    except ImportError:
+        raise StudyError("--dask needs the dask extra: pip install 'factory-sim[dask]'") from None
+    return distributed
 
 
 def _run_local(kind: str, runs: list[Run], workers: int, finished) -> None:
@@ -115,42 +148,49 @@ def _context():
     return multiprocessing.get_context("spawn")
 
 
-def _run_dask(kind: str, runs: list[Run], workers: int, finished, address: str) -> None:
-    try:
-        from distributed import Client, LocalCluster, as_completed
-    except ImportError:
-        raise StudyError("--dask needs the dask extra: pip install 'factory-sim[dask]'") from None
+@contextmanager
+def _connect(address: str, workers: int):
+    """A Dask client of the scheduler at `address`, or of a local cluster of `workers`."""
+    distributed = _distributed()
     cluster = None
     try:
         if address == "local":
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.ERROR)
-            client = Client(cluster)
+            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                               processes=True, dashboard_address=None,
+                                               silence_logs=logging.ERROR)
+            client = distributed.Client(cluster)
         else:
-            client = Client(address, timeout="10s")
+            client = distributed.Client(address, timeout="10s")
     except (OSError, TimeoutError) as err:
+        if cluster is not None:
+            cluster.close()
         raise StudyError(f"--dask: cannot reach the scheduler at {address}: {err}") from None
     try:
-        slots = max(sum(client.nthreads().values()), 1) * IN_FLIGHT_PER_WORKER
-        queue = iter(runs)
-        by_key = {}
-
-        def submit(pool) -> None:
-            run = next(queue, None)
-            if run is not None:
-                future = client.submit(execute, kind, run.inputs, run.seed,
-                                       key=f"factory-sim-run-{run.key}", pure=False)
-                by_key[future.key] = run
-                pool.add(future)
-
-        pool = as_completed()
-        for _ in range(slots):
-            submit(pool)
-        for future in pool:
-            finished(by_key.pop(future.key), future.result())
-            future.release()
-            submit(pool)
+        yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _run_dask(kind: str, runs: list[Run], client, finished) -> None:
+    from distributed import as_completed
+    slots = max(sum(client.nthreads().values()), 1) * IN_FLIGHT_PER_WORKER
+    queue = iter(runs)
+    by_key = {}
+
+    def submit(pool) -> None:
+        run = next(queue, None)
+        if run is not None:
+            future = client.submit(execute, kind, run.inputs, run.seed,
+                                   key=f"factory-sim-run-{run.key}", pure=False)
+            by_key[future.key] = run
+            pool.add(future)
+
+    pool = as_completed()
+    for _ in range(slots):
+        submit(pool)
+    for future in pool:
+        finished(by_key.pop(future.key), future.result())
+        future.release()
+        submit(pool)

@@ -1,6 +1,7 @@
 """A study's results summarised: groups of runs that differ only by their seed, each metric's
-mean with a 95 % interval (Wilson for yes/no outcomes, Student t for numbers), a text table, CSV
-files and, for a fleet study, the fleet size beyond which another AGV stops paying."""
+mean with a 95 % interval (Wilson for yes/no outcomes, Student t for numbers, clipped to the values
+the metric can take), a text table, CSV files and, for a fleet study, the fleet size beyond which
+another AGV stops paying."""
 
 from __future__ import annotations
 
@@ -9,14 +10,14 @@ import io
 import json
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
 from factory_sim.files import write_atomic
 
-from .stats import format_interval, t_interval, wilson
+from .stats import clip_interval, format_interval, t_interval, wilson
 from .store import Row
 
 #: the metrics the table shows for each kind of run (the CSV has them all)
@@ -27,6 +28,16 @@ HEADLINE = {
     "patrol": ("detected", "detection_delay_s", "success", "search_time_s",
                "search_path_length_m", "collisions"),
 }
+#: yes/no outcomes, summarised as rates (shown in percent)
+RATES = ("detected", "success", "full_score", "finished")
+#: metrics that are shares of a whole: between 0 and 1 like the rates
+FRACTIONS = ("utilisation",)
+#: counts, times, distances and delays: never below 0
+NON_NEGATIVE = ("score", "max_score", "time_s", "delivered", "collisions", "deadlocks",
+                "distance_m", "events", "throughput_per_h", "throughput_per_agv_h", "waiting_s",
+                "parts_in_system", "part_errors", "detection_delay_s", "search_time_s",
+                "source_error_m", "path_length_m", "search_path_length_m", "replans",
+                "sim_time_s")
 #: another AGV "pays" while it adds at least this share of what a lone AGV delivers
 PAYING_SHARE = 0.1
 
@@ -40,6 +51,18 @@ class Group:
     ok: int
     errors: int
     metrics: dict[str, tuple[float, float, float]]
+    #: the parameters every run of the group shares, the varied ones and the fixed ones
+    shared: dict[str, Any] = field(default_factory=dict)
+
+
+def metric_range(name: str) -> tuple[float, float]:
+    """The values a metric can take: [0, 1] for rates and shares, [0, inf) for counts, times,
+    distances and delays, anything for a metric not named here."""
+    if name in RATES or name in FRACTIONS:
+        return 0.0, 1.0
+    if name in NON_NEGATIVE:
+        return 0.0, math.inf
+    return -math.inf, math.inf
 
 
 def summarise(rows: Iterable[Row], varied: list[str]) -> list[Group]:
@@ -50,19 +73,32 @@ def summarise(rows: Iterable[Row], varied: list[str]) -> list[Group]:
     groups = []
     for members in buckets.values():
         done = [r.metrics for r in members if r.status == "ok"]
-        names = list(dict.fromkeys(k for m in done for k in m))
-        metrics = {name: _estimate([m.get(name) for m in done]) for name in names}
-        groups.append(Group(params={v: members[0].params.get(v) for v in varied},
+        names = list(dict.fromkeys(k for m in done for k, v in m.items() if _is_number(v)))
+        metrics = {name: _estimate(name, [m.get(name) for m in done]) for name in names}
+        first = members[0].params
+        shared = {k: v for k, v in first.items() if all(r.params.get(k) == v for r in members)}
+        groups.append(Group(params={v: first.get(v) for v in varied},
                             planned=len(members), ok=len(done),
-                            errors=sum(r.status == "error" for r in members), metrics=metrics))
+                            errors=sum(r.status == "error" for r in members), metrics=metrics,
+                            shared=shared))
     return groups
 
 
-def _estimate(values: list) -> tuple[float, float, float]:
-    known = [v for v in values if v is not None]
+def _is_number(value: Any) -> bool:
+    """Metrics the summary estimates; a label such as a round's drawn `boxes` is not one."""
+    return value is None or isinstance(value, bool | int | float)
+
+
+def _estimate(name: str, values: list) -> tuple[float, float, float]:
+    """Wilson for yes/no outcomes; else the t interval clipped to the metric's range (never
+    past a value a run gave, should a run give one outside it)."""
+    known = [v for v in values if _is_number(v) and v is not None]
     if known and all(isinstance(v, bool) for v in known):
         return wilson(sum(known), len(known))
-    return t_interval(known)
+    low, high = metric_range(name)
+    if known:
+        low, high = min(low, *known), max(high, *known)
+    return clip_interval(t_interval(known), low, high)
 
 
 def show(value: Any) -> str:
@@ -84,7 +120,7 @@ def table(kind: str, groups: list[Group], varied: list[str]) -> str:
         cells = [show(g.params[v]) for v in varied] + [counts]
         for m in metrics:
             est = g.metrics.get(m, (math.nan,) * 3)
-            rate = m in ("detected", "success", "full_score", "finished")
+            rate = m in RATES
             cells.append(format_interval(est, 1 if rate else 2, 100 if rate else 1)
                          + (" %" if rate and not math.isnan(est[0]) else ""))
         body.append(cells)
@@ -92,7 +128,13 @@ def table(kind: str, groups: list[Group], varied: list[str]) -> str:
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
              for r in [head, *body]]
     lines.insert(1, "-" * len(lines[0]))
-    return "\n".join(lines)
+    return "\n".join([*lines, INTERVALS_NOTE])
+
+
+#: how the table's intervals are made, printed below it
+INTERVALS_NOTE = ("means [95 % interval]: Wilson for rates, Student t otherwise, clipped to what "
+                  "the metric can take (0-100 % for rates and shares, >= 0 for counts, times, "
+                  "distances and delays)")
 
 
 def fleet_knees(groups: list[Group], varied: list[str],
@@ -119,14 +161,21 @@ def fleet_knees(groups: list[Group], varied: list[str],
 
 def write_csvs(folder: Path, rows: list[Row], groups: list[Group],
                varied: list[str]) -> list[Path]:
-    """runs.csv (one line per planned run) and summary.csv (one per group and metric)."""
-    names = list(dict.fromkeys(k for r in rows if r.metrics for k in r.metrics))
+    """runs.csv (one line per planned run) and summary.csv (one per group and metric).
+
+    In runs.csv a result's labels (a round's drawn `boxes`, when its result has them) follow
+    the parameters; a label a parameter already gives is not repeated."""
     params = list(dict.fromkeys(k for r in rows for k in r.params))
+    names = list(dict.fromkeys(k for r in rows if r.metrics for k in r.metrics
+                               if k not in params))
+    labels = [n for n in names if any(not _is_number((r.metrics or {}).get(n)) for r in rows)]
+    measures = [n for n in names if n not in labels]
     runs_path, summary_path = folder / "runs.csv", folder / "summary.csv"
     _write_atomic_csv(runs_path, [
-        ["key", *params, "seed", "repeat", "status", *names, "wall_s", "error"],
-        *([r.key, *(show(r.params.get(p)) for p in params), r.seed, r.repeat,
-           r.status or "pending", *((r.metrics or {}).get(n, "") for n in names),
+        ["key", *params, *labels, "seed", "repeat", "status", *measures, "wall_s", "error"],
+        *([r.key, *(show(r.params.get(p)) for p in params),
+           *((r.metrics or {}).get(n, "") for n in labels), r.seed, r.repeat,
+           r.status or "pending", *((r.metrics or {}).get(n, "") for n in measures),
            "" if r.wall_s is None else round(r.wall_s, 4), r.error or ""] for r in rows)])
     _write_atomic_csv(summary_path, [
         [*varied, "runs", "ok", "failed", "metric", "mean", "ci95_low", "ci95_high"],

@@ -72,7 +72,8 @@ def _round(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
     from factory_sim.competition import run_round
     p = _files(inputs)
     r = run_round(seed=seed, floor=_floor(p.pop("layout")), **p)
-    return {"score": r.score, "max_score": r.max_score, "full_score": r.score == r.max_score,
+    return {"boxes": r.boxes, "score": r.score, "max_score": r.max_score,
+            "full_score": r.score == r.max_score,
             "finished": r.finished, "time_s": r.time_s, "delivered": r.delivered,
             "collisions": r.collisions, "deadlocks": r.deadlocks,
             "distance_m": round(sum(r.distance_m), 4), "events": len(r.event_log)}

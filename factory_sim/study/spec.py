@@ -31,10 +31,11 @@ import itertools
 import json
 import math
 import os
+import types
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
 import numpy as np
 
@@ -79,6 +80,7 @@ class Study:
     sampled: tuple[str, ...]
     runs: tuple[Run, ...]
     routes: dict[str, tuple[tuple[float, float], ...]]
+    seed: int = 0
 
     @property
     def keys(self) -> list[str]:
@@ -87,7 +89,11 @@ class Study:
 
 def load_study(path: str | Path, seed: int | None = None) -> Study:
     """Read, check and expand a study file; a problem is a one-line `ConfigError`. `seed`, when
-    given, replaces the file's `seed:` (another replicate of the whole study)."""
+    given, replaces the file's `seed:` (another replicate of the whole study).
+
+    A patrol study's every leak (fixed, in the grid or drawn) is checked against the scenario
+    its run uses, as `factory-sim patrol --leak` checks it: a leak off the floor or inside an
+    obstacle is refused here rather than stored as a failed run."""
     tree = load_yaml(path)
     file = getattr(tree, "file", str(path))
     if not isinstance(tree, YamlMap):
@@ -111,10 +117,13 @@ def load_study(path: str | Path, seed: int | None = None) -> Study:
         raise ConfigError(f"the study expands to {n_runs:,} runs, more than {MAX_RUNS:,}",
                           file=file, line=tree.line)
     seeds = [repeat_seed(head.seed, r) for r in range(head.repeats)]
+    leaks = head.kind == "patrol"
     runs: dict[str, Run] = {}   # by key: a sample drawn twice is one run
     for combo in itertools.product(*grid.values()):
-        for sample in samples or [{}]:
+        for draw, sample in enumerate(samples or [{}]):
             params = {**fixed, **dict(zip(grid, combo, strict=True)), **sample}
+            if leaks:
+                values.check_leak(params, draw)
             inputs = values.inputs(params)
             for r, seed in enumerate(seeds):
                 key = run_key(head.kind, inputs, seed)
@@ -123,7 +132,7 @@ def load_study(path: str | Path, seed: int | None = None) -> Study:
     return Study(name=head.name or Path(file).stem, kind=head.kind,
                  description=head.description, source=str(file), varied=tuple(grid),
                  sampled=tuple(samples[0] if samples else ()),
-                 runs=tuple(runs.values()), routes=head.routes)
+                 runs=tuple(runs.values()), routes=head.routes, seed=head.seed)
 
 
 def repeat_seed(study_seed: int, repeat: int) -> int:
@@ -193,6 +202,10 @@ class _Values:
         self.file, self.folder, self.routes = file, folder, routes
         self.names = [f.name for f in dataclasses.fields(self.schema)]
         self.where: dict[str, tuple[str, int | None]] = {}
+        self.grid_values: dict[str, list] = {}
+        self.item_lines: dict[str, list[int | None]] = {}   # the line of each grid value
+        self._scenarios: dict[str, tuple[Any, str]] = {}
+        self._leaks_checked: set[tuple[Any, Any]] = set()
 
     def _error(self, problem: str, line: int | None, field: str) -> ConfigError:
         return ConfigError(f"{field}: {problem}" if field else problem, file=self.file,
@@ -211,6 +224,7 @@ class _Values:
         return key
 
     def _value(self, name: str, value: Any, path: str, line: int | None) -> Any:
+        value = _year_as_text(self.schema, name, value)
         value = build_field(self.schema, name, value, path=path, file=self.file, line=line)
         if name == "route" and value is not None and value not in self.routes:
             known = ", ".join(sorted(self.routes)) or "none are defined"
@@ -247,6 +261,7 @@ class _Values:
             name = self._name("grid", key, at)
             items = self._grid_items(name, spec, at)
             grid[name] = []
+            self.item_lines[name] = [at_i for _, at_i in items]
             for i, (v, at_i) in enumerate(items):
                 value = self._value(name, v, f"grid.{name}[{i}]", at_i)
                 if value in grid[name]:
@@ -254,6 +269,7 @@ class _Values:
                                       f"grid.{name}[{i}]")
                 grid[name].append(value)
         self._check_points({**_columns(fixed), **grid}, line)
+        self.grid_values = grid
         return grid
 
     def _grid_items(self, name: str, spec: Any, line: int | None) -> list[tuple[Any, int]]:
@@ -334,7 +350,9 @@ class _Values:
             raise self._error("free_floor draws a patrol's leak position", line, path)
         if len(layouts) > 1:
             raise self._error("free_floor needs one layout, not a grid of them", line, path)
-        scenario, _ = load_scenario(self._resolve("layout", layouts[0], path, line))
+        if self.where.get("layout", ("",))[0] == "samples":
+            raise self._error("free_floor needs one layout, not drawn ones", line, path)
+        scenario, _ = self._scenario(layouts[0], path, line)
         lo = np.array(scenario.bounds_min) + FLOOR_MARGIN_M
         hi = np.array(scenario.bounds_max) - FLOOR_MARGIN_M
         points: list[tuple[float, float]] = []
@@ -356,6 +374,55 @@ class _Values:
                 raise self._error(problem if section else str(err), at,
                                   f"{section}.{name}" if section else "") from None
 
+    def _scenario(self, layout: str, path: str, line: int | None) -> tuple[Any, str]:
+        """The patrol scenario of a layout value, read once."""
+        if layout not in self._scenarios:
+            found = self._resolve("layout", layout, path, line)
+            try:
+                self._scenarios[layout] = load_scenario(found)
+            except ConfigError as err:   # not a patrol scenario, or a broken one: say where
+                raise self._error(str(err), line, path) from None
+        return self._scenarios[layout]
+
+    def _origin(self, name: str, value: Any) -> tuple[str, int | None]:
+        """Where a run's value of `name` was written: its field path and line."""
+        section, line = self.where.get(name, ("", None))
+        if section == "grid":
+            i = self.grid_values[name].index(value)
+            return f"grid.{name}[{i}]", self.item_lines[name][i]
+        return (f"{section}.{name}" if section else ""), line
+
+    def check_leak(self, params: dict[str, Any], draw: int) -> None:
+        """Refuse a run whose leak is off its scenario's floor or inside one of its obstacles,
+        as the patrol itself would; the problem names where the leak (or, for the scenario's
+        own leak, the layout) was written."""
+        from factory_sim.missions.navigate import NavigationError
+        from factory_sim.missions.patrol import check_leak
+        layout = params.get("layout", self.schema().layout)
+        leak = params.get("leak")
+        if (layout, leak) in self._leaks_checked:
+            return
+        at_layout, line_layout = self._origin("layout", layout)
+        scenario, _ = self._scenario(layout, at_layout or "layout", line_layout)
+        if leak is None:
+            path, line = at_layout, line_layout
+            if scenario.leak is None:
+                raise self._error(f"layout {layout!r} has no leak of its own: set leak", line,
+                                  path)
+            prefix, suffix = f"the leak of {layout} ", ""
+        else:
+            path, line = self._origin("leak", leak)
+            drawn = self.where["leak"][0] == "samples"
+            prefix, suffix = (f"draw {draw + 1}: " if drawn else ""), f" of {layout}"
+        try:
+            check_leak(scenario, scenario.leak if leak is None else leak, source=layout)
+        except NavigationError as err:
+            problem = str(err).removeprefix(f"{layout}: ")
+            if leak is None:
+                problem = problem.removeprefix("leak ")
+            raise self._error(f"{prefix}{problem}{suffix}", line, path) from None
+        self._leaks_checked.add((layout, leak))
+
     def inputs(self, params: dict[str, Any]) -> dict[str, Any]:
         """Every parameter of the run, defaults included, files resolved, the route as points."""
         full = dataclasses.asdict(self.schema(**params))
@@ -366,6 +433,19 @@ class _Values:
         if full.get("route") is not None:
             full["route"] = [list(p) for p in self.routes[full["route"]]]
         return {k: list(v) if isinstance(v, tuple) else v for k, v in full.items()}
+
+
+def _year_as_text(schema: type, name: str, value: Any) -> Any:
+    """An unquoted YAML number for a parameter whose choices are strings of digits, as
+    `rules: 2019`, is the choice it spells."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        return value
+    tp = get_type_hints(schema).get(name)
+    if get_origin(tp) in (Union, types.UnionType):
+        tp = next((a for a in get_args(tp) if a is not type(None)), tp)
+    if get_origin(tp) is Literal and str(value) in get_args(tp):
+        return str(value)
+    return value
 
 
 def _columns(values: dict[str, Any]) -> dict[str, list]:

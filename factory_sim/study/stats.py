@@ -35,6 +35,15 @@ def t_interval(values) -> tuple[float, float, float]:
     return mean, mean - half, mean + half
 
 
+def clip_interval(est, low: float = -math.inf,
+                  high: float = math.inf) -> tuple[float, float, float]:
+    """An estimate with its bounds clipped to [low, high], the values the quantity can take: a
+    t interval is symmetric and runs below 0 for a non-negative quantity with few, spread
+    values, which no run can give. The mean is left alone; NaN bounds stay NaN."""
+    m, lo, hi = est
+    return m, lo if math.isnan(lo) else max(lo, low), hi if math.isnan(hi) else min(hi, high)
+
+
 def format_interval(est, digits: int = 2, scale: float = 1.0) -> str:
     """'m [lo, hi]', 'm' without bounds, '-' without a value."""
     m, lo, hi = (x * scale for x in est)

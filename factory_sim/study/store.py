@@ -19,7 +19,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from .spec import Study
+from .spec import Study, repeat_seed
 
 STORE_NAME = "store.sqlite"
 LOCK_NAME = ".study.lock"
@@ -87,7 +87,10 @@ class ResultStore:
         self.close()
 
     def lock(self) -> None:
-        """Hold the folder for this study; the lock dies with the process, however it ends."""
+        """Hold the folder for this study; the lock dies with the process, however it ends.
+        Held already, it stays held."""
+        if self._lock is not None:
+            return
         fd = os.open(self.folder / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -105,12 +108,9 @@ class ResultStore:
         Runs of an earlier plan stay stored, so a study edited and run again reuses every run
         it still has; the report shows the current plan's runs.
         """
-        old = self.meta().get("kind")
-        if old is not None and old != study.kind:
-            raise StoreError(f"{self.folder}: holds the results of a {old} study; this is a "
-                             f"{study.kind} study (choose another -o)")
+        self.check_kind(study)
         meta = {"kind": study.kind, "name": study.name, "description": study.description,
-                "source": study.source, "varied": list(study.varied),
+                "source": study.source, "seed": study.seed, "varied": list(study.varied),
                 "sampled": list(study.sampled),
                 "routes": {k: [list(p) for p in v] for k, v in study.routes.items()}}
         with self._transaction():
@@ -120,6 +120,38 @@ class ResultStore:
                                  for r in study.runs])
             self.db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
                                 [(k, json.dumps(v)) for k, v in meta.items()])
+
+    def check_kind(self, study: Study) -> None:
+        """Refuse a study of another kind than the one whose results the folder holds."""
+        old = self.meta().get("kind")
+        if old is not None and old != study.kind:
+            raise StoreError(f"{self.folder}: holds the results of a {old} study; this is a "
+                             f"{study.kind} study (choose another -o)")
+
+    def seed_change(self, study: Study) -> str | None:
+        """What running `study` here does to the stored runs of the same study under another
+        seed, when the current plan is of that seed: they stay stored, but `begin` replaces the
+        plan, so the report shows `study`'s seed only. None when there are no such runs."""
+        meta = self.meta()
+        if meta.get("name") != study.name or meta.get("kind") != study.kind:
+            return None
+        old_seed = meta.get("seed")
+        if old_seed is None:   # a store written before the seed was kept: its first repeat's
+            firsts = {s for (s,) in self.db.execute("SELECT seed FROM plan WHERE repeat = 0")}
+            if not firsts or repeat_seed(study.seed, 0) in firsts:
+                return None
+        elif old_seed == study.seed:
+            return None
+        stored = {k for (k,) in self.db.execute(
+            "SELECT p.key FROM plan p JOIN runs r ON r.key = p.key")}
+        kept = len(stored - set(study.keys))
+        if not kept:
+            return None
+        seed = "another seed" if old_seed is None else f"seed {old_seed}"
+        again = "" if old_seed is None else (f" (run with --seed {old_seed} again, which "
+                                             "reruns nothing, to report them)")
+        return (f"{self.folder}: the {kept} runs stored for {seed} are kept, but the report "
+                f"will show the runs of seed {study.seed} only{again}")
 
     def finished_keys(self) -> set[str]:
         return {k for (k,) in self.db.execute("SELECT key FROM runs")}

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from factory_sim.floor import Floor
 from factory_sim.replay import Replay
-from factory_sim.viz.floor_plot import AGV_COLOURS, PART_COLOURS, draw_floor
+from factory_sim.viz.floor_plot import PART_COLOURS, agv_colour, draw_floor
 
 UNREAD = "#cccccc"
 
@@ -27,8 +27,9 @@ def animate_run(log: list[dict], floor: Floor, path: str | Path, title: str = ""
     ax = fig.add_subplot()
     draw_floor(ax, floor, labels=False)
     agvs = sorted(replay.present)
-    dots = [ax.plot([], [], "o", ms=11, color=AGV_COLOURS[a % len(AGV_COLOURS)], mec="black",
-                    zorder=6, label=f"AGV {a}")[0] for a in agvs]
+    fleet = max(agvs, default=-1) + 1
+    dots = [ax.plot([], [], "o", ms=11, color=agv_colour(a, fleet), mec="black", zorder=6,
+                    label=f"AGV {a}")[0] for a in agvs]
     boxes = ax.scatter([], [], marker="s", s=40, zorder=7, edgecolors="black")
     for colour, name in ((UNREAD, "part, type not read yet"), (PART_COLOURS["R"], "raw"),
                          (PART_COLOURS["G"], "semi"), (PART_COLOURS["B"], "processed")):

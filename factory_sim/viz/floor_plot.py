@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
@@ -12,6 +14,14 @@ from factory_sim.floor import Floor
 
 PART_COLOURS = {"R": "#d62728", "G": "#2ca02c", "B": "#1f77b4"}
 AGV_COLOURS = ["#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"]
+
+
+def agv_colour(agv: int, fleet: int) -> str:
+    """AGV `agv`'s colour in a fleet of `fleet`: the palette above while it lasts, then evenly
+    spaced hues, so that no two AGVs of one picture share a colour."""
+    if fleet <= len(AGV_COLOURS):
+        return AGV_COLOURS[agv]
+    return to_hex(colormaps["hsv"](agv / fleet))
 
 
 def draw_floor(ax, floor: Floor, labels: bool = True) -> None:
@@ -50,22 +60,27 @@ def tracks(log: list[dict], floor: Floor) -> dict[int, list[tuple[float, float]]
 
 def plot_round(result, floor: Floor, path: str | Path) -> None:
     """Write a PNG of a competition round: tracks, part moves and the score in the title."""
-    fig = Figure(figsize=(9, 6.2), dpi=120)
+    fig = Figure(figsize=(10.5, 6.2), dpi=120)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     draw_floor(ax, floor)
-    for agv, pts in sorted(tracks(result.event_log, floor).items()):
-        colour = AGV_COLOURS[agv % len(AGV_COLOURS)]
+    paths = tracks(result.event_log, floor)
+    for agv in range(result.agvs):
+        pts = paths.get(agv, [])
+        colour = agv_colour(agv, result.agvs)
+        label = (f"AGV {agv}: {result.distance_m[agv]:.1f} m" if pts
+                 else f"AGV {agv}: never left the start")
         xs = [p[0] + 0.008 * (agv - 1) for p in pts]
         ys = [p[1] + 0.008 * (agv - 1) for p in pts]
-        ax.plot(xs, ys, color=colour, lw=1.4, alpha=0.8, zorder=4,
-                label=f"AGV {agv}: {result.distance_m[agv]:.1f} m")
+        ax.plot(xs, ys, color=colour, lw=1.4, alpha=0.8, zorder=4, label=label)
+    moved = set()
     where = {p.name: p.part_at for p in floor.places.values()}
     last: dict[int, str] = {}
     for r in result.event_log:
         if r["kind"] == "pick":
             last[r["part"]] = r["place"]
         elif r["kind"] == "drop":
+            moved.add(r["type"])
             src, dst = where[last[r["part"]]], where[r["place"]]
             ax.annotate("", dst, src, zorder=5, arrowprops={
                 "arrowstyle": "->", "color": PART_COLOURS[r["type"]], "lw": 1.6,
@@ -82,6 +97,7 @@ def plot_round(result, floor: Floor, path: str | Path) -> None:
                  f"{result.rules}  ·  score {result.score}/{result.max_score}  ·  "
                  f"{result.time_s:.1f} s ({status}){trouble}", fontsize=9)
     for letter, name in (("R", "raw"), ("G", "semi"), ("B", "processed")):
-        ax.plot([], [], color=PART_COLOURS[letter], lw=1.6, label=f"part moved, {name}")
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.9)
-    fig.savefig(path)
+        if letter in moved:
+            ax.plot([], [], color=PART_COLOURS[letter], lw=1.6, label=f"part moved, {name}")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9)
+    fig.savefig(path, bbox_inches="tight")

@@ -1,21 +1,39 @@
-"""Pictures of a study, chosen by what it varied: a fleet's output against its size, a heat map
-of leak detection over the floor, strategies side by side, or each metric against a value."""
+"""Pictures of a study, chosen by what it varied: a fleet's output against its size, a map of
+leak detection on the study's own floor, strategies side by side, or each metric against a
+parameter (a number axis, or one tick per value for names)."""
 
 from __future__ import annotations
 
 import math
+from functools import cache
 from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import EllipseCollection
+from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
-from matplotlib.patches import Polygon
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, Polygon
 from matplotlib.ticker import MaxNLocator
 
-from factory_sim.study.report import HEADLINE, Group, fleet_knees, show, summarise
+from factory_sim.study.params import PatrolParams
+from factory_sim.study.report import (
+    HEADLINE,
+    RATES,
+    Group,
+    fleet_knees,
+    metric_range,
+    show,
+    summarise,
+)
 from factory_sim.study.store import Row
 
-RATES = ("detected", "success", "full_score", "finished")
+NAN3 = (math.nan,) * 3
+#: rows of floor maps in one leak coverage file (more go to leak_coverage_2.png, ...)
+MAX_COVERAGE_ROWS = 4
+#: parameters a leak map is never pooled over: each row draws its own floor and route
+FLOOR_PARAMS = ("layout", "route")
 
 
 def plot_study(folder: Path, meta: dict, rows: list[Row]) -> list[Path]:
@@ -28,13 +46,11 @@ def plot_study(folder: Path, meta: dict, rows: list[Row]) -> list[Path]:
     if "agvs" in varied and kind in ("round", "shift"):
         paths.append(_fleet(folder / "fleet_size.png", kind, groups, varied))
     if kind == "patrol" and "leak" in [*varied, *meta.get("sampled", [])]:
-        by_leak = varied if "leak" in varied else [*varied, "leak"]
-        paths.append(_coverage(folder / "leak_coverage.png", meta, summarise(rows, by_leak),
-                               by_leak))
+        paths += _coverage(folder, meta, rows)
     if kind == "patrol" and "search" in varied:
         paths.append(_strategies(folder / "strategies.png", groups, varied))
     if not paths:
-        paths.append(_per_value(folder / "metrics.png", kind, groups, varied))
+        paths.append(_per_value(folder / "metrics.png", meta, groups, varied))
     return paths
 
 
@@ -48,11 +64,25 @@ def _split(groups: list[Group], varied: list[str], axis: list[str]):
     return lines
 
 
+def _estimate(g: Group, metric: str) -> tuple[float, float, float]:
+    """A group's estimate as drawn: a single run is a point without an interval."""
+    m, lo, hi = g.metrics.get(metric, NAN3)
+    return (m, lo, hi) if g.ok >= 2 else (m, math.nan, math.nan)
+
+
+def _intervals(groups: list[Group]) -> str:
+    """What the error bars are, for a title."""
+    if any(g.ok >= 2 for g in groups):
+        return "means with 95 % intervals"
+    return "one run per point, no intervals"
+
+
 def _errorbars(ax, xs, ests, scale=1.0, **style):
     m = np.array([e[0] for e in ests]) * scale
     lo = np.array([e[1] for e in ests]) * scale
     hi = np.array([e[2] for e in ests]) * scale
     ax.errorbar(xs, m, yerr=_spread(m, lo, hi), capsize=3, marker="o", ms=4, **style)
+    return [*m, *lo, *hi]
 
 
 def _spread(m: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -61,16 +91,41 @@ def _spread(m: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.clip(np.nan_to_num(np.vstack([m - lo, hi - m])), 0.0, None)
 
 
+def _constant(ax, values, metric: str, scale: float = 1.0, bars: bool = False) -> None:
+    """A panel whose metric took one value throughout: an axis range around it instead of
+    matplotlib's +-0.04, and the value written on the panel (or that there is none)."""
+    finite = [float(v) for v in values if math.isfinite(v)]
+    if not finite:
+        ax.set_ylim(0.0, 1.0)
+        ax.text(0.5, 0.5, "no run gave this metric", transform=ax.transAxes, ha="center",
+                va="center", fontsize=9, color="#444444")
+        return
+    c, spread = finite[0], max(finite) - min(finite)
+    if spread > 1e-9 * max(1.0, abs(c)):
+        return
+    low, high = (x * scale for x in metric_range(metric))
+    if bars:
+        y0, y1 = min(0.0, c), max(0.0, c) * 1.25 or 1.0
+    else:
+        half = max(abs(c) * 0.25, 1.0)
+        y0, y1 = max(c - half, low), min(c + half, high)
+    pad = 0.05 * (y1 - y0)
+    ax.set_ylim(y0 - pad if c <= y0 else y0, y1 + pad if c >= y1 else y1)
+    text = f"{c:g}" + (" %" if metric in RATES else "")
+    ax.text(0.5, 0.62, f"constant: {text}", transform=ax.transAxes, ha="center", va="center",
+            fontsize=9, color="#444444",
+            bbox={"boxstyle": "round", "fc": "white", "ec": "#bbbbbb", "alpha": 0.9})
+
+
 def _save(fig, path: Path, title: str | None = None) -> Path:
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
     fig.savefig(path)
     return path
 
 
 def _new(rows: int, cols: int, width: float, height: float):
-    fig = Figure(figsize=(width, height), dpi=110)
+    fig = Figure(figsize=(width, height), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
     return fig, fig.subplots(rows, cols, squeeze=False)
 
@@ -81,67 +136,170 @@ def _fleet(path: Path, kind: str, groups: list[Group], varied: list[str]) -> Pat
               ("time_s", "round time (s)"), ("score", "score"), ("collisions", "collisions"))
     fig, axes = _new(1, len(panels), 5 * len(panels), 4.2)
     knees = fleet_knees(groups, varied) if kind == "shift" else {}
+    drawn: dict[str, list[float]] = {metric: [] for metric, _ in panels}
     for label, line in _split(groups, varied, ["agvs"]).items():
         line = sorted(line, key=lambda g: g.params["agvs"])
         xs = [g.params["agvs"] for g in line]
         for ax, (metric, _) in zip(axes[0], panels, strict=True):
-            ests = [g.metrics.get(metric, (math.nan,) * 3) for g in line]
-            _errorbars(ax, xs, ests, label=label or None)
+            drawn[metric] += _errorbars(ax, xs, [_estimate(g, metric) for g in line],
+                                        label=label or None)
         if knees.get(label) is not None:
             axes[0][0].axvline(knees[label], color="#888888", ls="--", lw=1)
             axes[0][0].annotate(f"another AGV adds < {10:.0f} % of a lone one's\n"
                                 f"output after {knees[label]}", (knees[label], 0.05),
                                 xycoords=("data", "axes fraction"), fontsize=8,
                                 xytext=(4, 0), textcoords="offset points")
-    for ax, (_, title) in zip(axes[0], panels, strict=True):
+    for ax, (metric, title) in zip(axes[0], panels, strict=True):
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_xlabel("AGVs")
         ax.set_ylabel(title)
         ax.grid(alpha=0.3)
+        _constant(ax, drawn[metric], metric)
     if any(ax.get_legend_handles_labels()[1] for ax in axes[0]):
         axes[0][0].legend(fontsize=8)
-    return _save(fig, path, "fleet size: means with 95 % intervals")
+    return _save(fig, path, f"fleet size: {_intervals(groups)}")
 
 
-def _coverage(path: Path, meta: dict, groups: list[Group], varied: list[str]) -> Path:
-    from factory_sim.config.shipped import load_scenario
-    panels = _split(groups, varied, ["leak"])
-    fig, axes = _new(len(panels), 2, 13, 4.6 * len(panels))
-    for row, (label, members) in zip(axes, panels.items(), strict=True):
-        layout = members[0].params.get("layout") or meta.get("layout") or "patrol_factory.yaml"
-        scenario, _ = load_scenario(layout)
-        xy = np.array([g.params["leak"] for g in members], dtype=float)
-        delay = np.array([g.metrics.get("detection_delay_s", (math.nan,) * 3)[0]
-                          for g in members])
-        success = np.array([g.metrics.get("success", (math.nan,) * 3)[0] for g in members])
-        for ax, values, title, cmap, vmax in (
-                (row[0], delay, "detection delay after the leak starts (s)", "viridis_r", None),
-                (row[1], success * 100, "search success (%)", "RdYlGn", 100)):
-            _draw_floor(ax, scenario, meta, members[0].params.get("route"))
-            seen = ~np.isnan(values)
-            image = ax.scatter(xy[seen, 0], xy[seen, 1], c=values[seen], cmap=cmap, marker="o",
-                               s=_marker_size(ax, xy, scenario), vmin=0, vmax=vmax, zorder=3,
-                               edgecolors="black", linewidths=0.5)
-            if (~seen).any():
-                ax.scatter(xy[~seen, 0], xy[~seen, 1], marker="x", color="#d62728", zorder=4,
-                           label="never detected")
-                ax.legend(fontsize=8, loc="upper right")
-            fig.colorbar(image, ax=ax, label=title)
-            ax.set_title(label or title, fontsize=9)
-    return _save(fig, path, "leak positions: mean over repeats")
+# --- leak coverage -------------------------------------------------------------------------
 
-
-def _marker_size(ax, xy: np.ndarray, scenario) -> float:
-    """Disks 80 % as wide as the gap to the nearest other leak position, in points squared."""
-    if len(xy) > 1:
-        gaps = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
-        np.fill_diagonal(gaps, np.inf)
-        diameter_m = 0.8 * float(gaps.min())
+def _coverage(folder: Path, meta: dict, rows: list[Row]) -> list[Path]:
+    """Detection delay and search success at each leak position, drawn on the floor the runs
+    used, one row of two maps per combination of `_coverage_rows`, pooled over the rest."""
+    varied = [v for v in meta["varied"] if v != "leak"]
+    split, pooled = _coverage_rows(rows, varied)
+    by = [*split, "leak"]
+    groups = [g for g in summarise(rows, by) if g.ok]
+    panels = list(_split(groups, by, ["leak"]).items())
+    delays = [g.metrics.get("detection_delay_s", NAN3)[0] for g in groups]
+    delay_norm = Normalize(0.0, max([d for d in delays if math.isfinite(d)], default=1.0) or 1.0)
+    over = [*pooled, *(s for s in meta.get("sampled", []) if s != "leak")]
+    if len({r.repeat for r in rows}) > 1:
+        over.append("repeats")
+    runs = sorted({g.ok for g in groups})
+    if runs == [1]:
+        how = "one run per leak"
     else:
-        diameter_m = 1.0
-    width_m = scenario.bounds_max[0] - scenario.bounds_min[0]
-    width_pt = ax.get_position().width * ax.figure.get_figwidth() * 72
-    return float((diameter_m * width_pt / width_m) ** 2)
+        count = str(runs[0]) if len(runs) == 1 else f"{runs[0]}-{runs[-1]}"
+        how = f"mean of {count} runs per leak" + (f" (over {_words(over)})" if over else "")
+    paths = []
+    for page, start in enumerate(range(0, len(panels), MAX_COVERAGE_ROWS)):
+        name = "leak_coverage.png" if page == 0 else f"leak_coverage_{page + 1}.png"
+        paths.append(_coverage_page(folder / name, meta, panels[start:start + MAX_COVERAGE_ROWS],
+                                    delay_norm, how))
+    return paths
+
+
+def _coverage_rows(rows: list[Row], varied: list[str]) -> tuple[list[str], list[str]]:
+    """Which varied parameters get rows of their own, and which the maps pool over.
+
+    Every combination gets a row while there are at most `MAX_COVERAGE_ROWS`. Beyond that, the
+    floor and the route still get rows (each row draws its own), and of the other parameters
+    the one that matters most: the one whose values move the mean search success and the mean
+    detection delay (as a share of the largest) most, if its rows still fit; the maps are
+    means over the rest."""
+    def combos(params: list[str]) -> int:
+        return len({tuple(show(r.params.get(p)) for p in params) for r in rows})
+
+    if combos(varied) <= MAX_COVERAGE_ROWS:
+        return varied, []
+    keep = [v for v in varied if v in FLOOR_PARAMS]
+    fits = [v for v in varied if v not in keep and combos([*keep, v]) <= MAX_COVERAGE_ROWS]
+    if fits:
+        keep = [v for v in varied if v in keep or v == max(fits, key=lambda v: _effect(rows, v))]
+    return keep, [v for v in varied if v not in keep]
+
+
+def _effect(rows: list[Row], param: str) -> float:
+    """How much the mean success rate and detection delay change over the values of `param`."""
+    groups = [g for g in summarise(rows, [param]) if g.ok]
+
+    def span(metric: str, relative: bool) -> float:
+        means = [g.metrics.get(metric, NAN3)[0] for g in groups]
+        means = [m for m in means if math.isfinite(m)]
+        if len(means) < 2:
+            return 0.0
+        top = max(abs(m) for m in means)
+        return (max(means) - min(means)) / (top if relative and top else 1.0)
+
+    return span("success", False) + span("detection_delay_s", True)
+
+
+def _words(names: list[str]) -> str:
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def _coverage_page(path: Path, meta: dict, panels, delay_norm, how: str) -> Path:
+    scenarios = [_scenario(_layout(members[0]), meta.get("source")) for _, members in panels]
+    (x0, y0), (x1, y1) = scenarios[0].bounds_min, scenarios[0].bounds_max
+    map_w = 4.6
+    row_h = map_w * (y1 - y0) / (x1 - x0) + 0.7
+    fig, axes = _new(len(panels), 2, 2 * map_w + 2.6, row_h * len(panels) + 1.3)
+    undetected = False
+    for row, (label, members), scenario in zip(axes, panels, scenarios, strict=True):
+        xy = np.array([g.params["leak"] for g in members], dtype=float)
+        delay = np.array([g.metrics.get("detection_delay_s", NAN3)[0] for g in members])
+        success = np.array([g.metrics.get("success", NAN3)[0] for g in members]) * 100
+        size = _disk_m(xy, scenario)
+        for ax, values, norm, cmap, what in (
+                (row[0], delay, delay_norm, "viridis_r", "detection delay (s)"),
+                (row[1], success, Normalize(0.0, 100.0), "RdYlGn", "search success (%)")):
+            _draw_floor(ax, scenario, meta, members[0].shared.get("route"))
+            seen = ~np.isnan(values)
+            disks = EllipseCollection(np.full(seen.sum(), size), np.full(seen.sum(), size),
+                                      np.zeros(seen.sum()), units="xy", offsets=xy[seen],
+                                      offset_transform=ax.transData, cmap=cmap, norm=norm,
+                                      edgecolors="black", linewidths=0.5, zorder=5)
+            disks.set_array(values[seen])
+            ax.add_collection(disks)
+            if (~seen).any():
+                undetected = True
+                ax.scatter(xy[~seen, 0], xy[~seen, 1], marker="x", color="#d62728", s=40,
+                           linewidths=1.8, zorder=6)
+            ax.set_title(f"{what}{', ' + label if label else ''}", fontsize=9)
+        _draw_colorbar(fig, row[0], delay_norm, "viridis_r", "detection delay after the leak "
+                       "starts (s)")
+        _draw_colorbar(fig, row[1], Normalize(0.0, 100.0), "RdYlGn", "search success (%)")
+    handles = [Patch(color="#444444", label="obstacle"),
+               Line2D([], [], color="#1f77b4", lw=1.2, label="working route"),
+               Line2D([], [], marker="o", ls="", mfc="#bbbbbb", mec="black",
+                      label="leak position (colour: value)")]
+    if undetected:
+        handles.append(Line2D([], [], marker="x", ls="", color="#d62728", mew=1.8,
+                              label="leak never detected"))
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8,
+               frameon=False)
+    floors = _words(sorted({s.name for s in scenarios}))
+    return _save(fig, path, f"leak positions on {floors}: {how}")
+
+
+def _draw_colorbar(fig, ax, norm, cmap, label: str) -> None:
+    from matplotlib.cm import ScalarMappable
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label=label, shrink=0.9)
+
+
+def _layout(g: Group) -> str:
+    return g.shared.get("layout") or PatrolParams.layout
+
+
+@cache
+def _scenario(layout: str, study_file: str | None):
+    """The scenario a study's runs used: found beside the study file, as the study found it,
+    or else among the shipped layouts."""
+    from factory_sim.config.shipped import load_scenario
+    if study_file and (Path(study_file).parent / layout).is_file():
+        return load_scenario(Path(study_file).parent / layout)[0]
+    return load_scenario(layout)[0]
+
+
+def _disk_m(xy: np.ndarray, scenario) -> float:
+    """Disks 80 % as wide as the gap to the nearest other leak position, at most a twelfth of
+    the floor's longer side, in metres."""
+    size = max(b - a for a, b in zip(scenario.bounds_min, scenario.bounds_max, strict=True))
+    if len(xy) < 2:
+        return size / 12
+    gaps = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    np.fill_diagonal(gaps, np.inf)
+    return float(min(0.8 * gaps.min(), size / 12)) or size / 12
 
 
 def _draw_floor(ax, scenario, meta: dict, route_name: str | None) -> None:
@@ -150,14 +308,15 @@ def _draw_floor(ax, scenario, meta: dict, route_name: str | None) -> None:
     route = meta.get("routes", {}).get(route_name) if route_name else scenario.route
     if route:
         pts = np.array([scenario.start, *route, scenario.start], dtype=float)
-        ax.plot(pts[:, 0], pts[:, 1], color="#1f77b4", lw=1.2, alpha=0.8, zorder=4,
-                label="working route")
+        ax.plot(pts[:, 0], pts[:, 1], color="#1f77b4", lw=1.2, alpha=0.8, zorder=4)
     ax.set_xlim(scenario.bounds_min[0], scenario.bounds_max[0])
     ax.set_ylim(scenario.bounds_min[1], scenario.bounds_max[1])
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
 
+
+# --- strategies and other parameters -------------------------------------------------------
 
 def _strategies(path: Path, groups: list[Group], varied: list[str]) -> Path:
     panels = (("success", "search success (%)", 100), ("search_path_length_m",
@@ -167,40 +326,65 @@ def _strategies(path: Path, groups: list[Group], varied: list[str]) -> Path:
     fig, axes = _new(1, len(panels), 5.5 * len(panels), 4.5)
     width = 0.8 / len(names)
     for ax, (metric, title, scale) in zip(axes[0], panels, strict=True):
+        drawn: list[float] = []
         for k, name in enumerate(names):
             xs, ests = [], []
             for i, members in enumerate(clusters.values()):
                 for g in members:
                     if g.params["search"] == name:
                         xs.append(i + (k - (len(names) - 1) / 2) * width)
-                        ests.append(g.metrics.get(metric, (math.nan,) * 3))
+                        ests.append(_estimate(g, metric))
             m, lo, hi = (np.array([e[i] for e in ests]) * scale for i in range(3))
             ax.bar(xs, m, width=width, yerr=_spread(m, lo, hi), capsize=2, label=name)
+            drawn += [*m, *lo, *hi]
         ax.set_xticks(range(len(clusters)), [c or "all" for c in clusters], rotation=30,
                       ha="right", fontsize=7)
         ax.set_ylabel(title)
         ax.grid(axis="y", alpha=0.3)
-    axes[0][0].legend(fontsize=8)
-    return _save(fig, path, "search strategies: means with 95 % intervals")
+        _constant(ax, drawn, metric, scale, bars=True)
+    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="outside lower center",
+               ncols=len(names), fontsize=8, frameon=False)
+    return _save(fig, path, f"search strategies: {_intervals(groups)}")
 
 
-def _per_value(path: Path, kind: str, groups: list[Group], varied: list[str]) -> Path:
+def _per_value(path: Path, meta: dict, groups: list[Group], varied: list[str]) -> Path:
+    """Each headline metric against the first numeric varied parameter, or, when none is a
+    number, against the first varied parameter with one tick per value; the others are lines."""
+    kind = meta["kind"]
     metrics = [m for m in HEADLINE[kind] if any(m in g.metrics for g in groups)]
     numeric = [v for v in varied
                if all(isinstance(g.params[v], int | float) and not isinstance(g.params[v], bool)
                       for g in groups)]
-    fig, axes = _new(1, len(metrics), 4.2 * len(metrics), 3.8)
-    axis = numeric[:1]
-    for label, line in _split(groups, varied, axis).items():
-        if axis:
-            line = sorted(line, key=lambda g: g.params[axis[0]])
-        xs = [g.params[axis[0]] for g in line] if axis else list(range(len(line)))
+    axis = numeric[0] if numeric else (varied[0] if varied else None)
+    lines = _split(groups, varied, [axis] if axis else [])
+    ticks = list(dict.fromkeys(show(g.params[axis]) for g in groups)) if axis else ["all runs"]
+    dodge = min(0.3 / len(lines), 0.1) if not numeric and len(lines) > 1 else 0.0
+    fig, axes = _new(1, len(metrics), 4.2 * len(metrics), 4.2)
+    drawn: dict[str, list[float]] = {m: [] for m in metrics}
+    for k, (label, line) in enumerate(lines.items()):
+        offset = (k - (len(lines) - 1) / 2) * dodge
+        if numeric:
+            line = sorted(line, key=lambda g: g.params[axis])
+            xs = [g.params[axis] for g in line]
+        else:
+            xs = [(ticks.index(show(g.params[axis])) if axis else 0) + offset for g in line]
         for ax, metric in zip(axes[0], metrics, strict=True):
             scale = 100 if metric in RATES else 1
-            _errorbars(ax, xs, [g.metrics.get(metric, (math.nan,) * 3) for g in line], scale,
-                       label=label or None)
+            drawn[metric] += _errorbars(ax, xs, [_estimate(g, metric) for g in line], scale,
+                                        label=label or None, ls="-" if numeric else "none")
     for ax, metric in zip(axes[0], metrics, strict=True):
-        ax.set_xlabel(axis[0] if axis else "group")
+        if not numeric:
+            ax.set_xticks(range(len(ticks)), ticks)
+            ax.set_xlim(-0.5, len(ticks) - 0.5)
+        ax.set_xlabel(axis or "")
         ax.set_ylabel(metric + (" (%)" if metric in RATES else ""))
         ax.grid(alpha=0.3)
-    return _save(fig, path)
+        _constant(ax, drawn[metric], metric, 100 if metric in RATES else 1)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    if labels:
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4),
+                   fontsize=8, frameon=False)
+    what = f"by {axis}" if axis else "over all runs"
+    return _save(fig, path, f"{meta.get('name') or kind}: {kind} metrics {what}, "
+                 f"{_intervals(groups)}")
+
