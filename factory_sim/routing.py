@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from functools import cache, cached_property
 
 from factory_sim.config.robot import AgvConfig
-from factory_sim.floor import Floor
+from factory_sim.floor import Floor, FloorError
 from factory_sim.geometry import direction_deg, turn_angle_deg
 
 INF = math.inf
@@ -78,6 +78,13 @@ class Router:
     """Turn-aware fastest routes between nodes for one robot type, cached per source."""
 
     def __init__(self, floor: Floor, agv: AgvConfig):
+        for node, place in floor.place_of_node.items():
+            (lane,) = floor.graph.neighbors(node)
+            if agv.back_off_m >= floor.length(node, lane):
+                raise FloorError(
+                    f"{floor.source}: robot {agv.name!r}: back_off_m {agv.back_off_m:g} m is "
+                    f"not shorter than the lane of {place.name} ({floor.length(node, lane):.3f}"
+                    " m): backing off a part there would leave the line")
         self.floor = floor
         self.agv = agv
         self._tree = cache(self._search)

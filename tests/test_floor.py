@@ -108,3 +108,14 @@ def test_the_crossing_check_finds_edges_that_cross_between_nodes():
             return math.dist(self.pos[u], self.pos[v])
 
     assert crossing_edges(TwoDiagonals()) == [(("a", "b"), ("c", "d"))]
+
+
+def test_a_back_off_longer_than_a_dock_lane_is_refused(field, kit_agv):
+    """A robot whose back-off would take it off the end of a dock's lane is named with the
+    lane it does not fit."""
+    shortest = min(field.length(n, next(iter(field.graph.neighbors(n))))
+                   for n in field.place_of_node)
+    Router(field, dataclasses.replace(kit_agv, back_off_m=shortest * 0.99))
+    with pytest.raises(FloorError, match=r"back_off_m .* is not shorter than the lane of"):
+        Router(field, dataclasses.replace(kit_agv, back_off_m=shortest))
+

@@ -21,15 +21,17 @@ def _draw_fleet(ax, fleet) -> None:
     the search) or was at the end."""
     for line in fleet.floor.layout.lines:
         ax.plot(*zip(*line.points, strict=True), color="white", lw=0.8, alpha=0.5, zorder=1.5)
-    for body in fleet.footprints:
-        ax.add_patch(Polygon(body.vertices(), closed=True, fc="#e377c2", ec="black", lw=0.6,
-                             alpha=0.6, zorder=5))
+    if fleet.footprints:
+        for body in fleet.footprints:
+            ax.add_patch(Polygon(body.vertices(), closed=True, fc="#e377c2", ec="black",
+                                 lw=0.6, alpha=0.8, zorder=5))
+        ax.add_patch(Polygon([(0, 0)], closed=True, fc="#e377c2", ec="black", lw=0.6,
+                             label=f"AGVs stopped at the alarm ({fleet.stopped_at_s:.1f} s)"))
+        return
     at = [p for p in fleet.positions if p is not None]
     if at:
-        when = (f"stopped at the alarm, {fleet.stopped_at_s:.1f} s"
-                if fleet.stopped_at_s is not None else f"at {fleet.until_s:.0f} s")
         ax.plot(*zip(*at, strict=True), "s", color="#e377c2", mec="black", ms=7, zorder=6,
-                label=f"AGVs ({when})")
+                label=f"AGVs at {fleet.until_s:.0f} s (working, unseen)")
 
 
 def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
@@ -50,6 +52,8 @@ def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
     if result.threshold > 0:
         ax.contour(gx, gy, values, levels=[result.threshold], colors="white",
                    linewidths=0.8, linestyles="dotted", zorder=1)
+        ax.plot([], [], color="white", lw=0.8, ls=":",
+                label=f"gas at the threshold ({result.threshold:g}) at the end")
     for ob in scenario.obstacles:
         ax.add_patch(Polygon(ob.vertices(), closed=True, color="#444444", zorder=2))
     ax.plot(*result.route.T, color="#2ca02c", lw=1.4, zorder=3, label="working route")
@@ -83,5 +87,6 @@ def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
     ax.set_title(f"{scenario.name}, search {result.strategy}: {status}\n"
                  f"{d['path_length_m']:.1f} m driven, {d['collisions']} collisions, "
                  f"{d['replans']} replans", fontsize=9)
-    ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
-    fig.savefig(path)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=7,
+              facecolor="#cccccc")
+    fig.savefig(path, bbox_inches="tight")
