@@ -74,6 +74,7 @@ def test_search_all_gives_one_result_per_strategy(capsys):
     (["--leak", "a,b"], "--leak"),
     (["--threshold", "120"], "--threshold"),
     (["--threshold", "-1"], "--threshold"),
+    (["--threshold", "0"], "above clean air"),
     (["--search", "nope"], "--search"),
 ])
 def test_bad_input_is_one_line_and_exit_2(capsys, args, words):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from factory_sim.config.scenario import threshold_problem
 from factory_sim.config.shipped import load_amr, load_scenario
 from factory_sim.missions.patrol import check_leak, run_patrol
 from factory_sim.planning import PLANNERS
@@ -49,8 +50,8 @@ def add_parsers(sub) -> None:
 def cmd_patrol(args) -> int:
     plot = output(args.plot, ".png", "--plot")
     trace = output(args.trace, ".csv", "--trace")
-    if args.threshold is not None and not 0.0 <= args.threshold <= 100.0:
-        raise UsageError(f"--threshold: {args.threshold:g} is outside the 0-100 scale")
+    if args.threshold is not None and threshold_problem(args.threshold):
+        raise UsageError(f"--threshold: {threshold_problem(args.threshold)}")
     if args.leak_time is not None and not 0.0 <= args.leak_time < 1e9:
         raise UsageError(f"--leak-time: must be a time >= 0 s, got {args.leak_time:g}")
     if not 0.0 < args.max_time <= 86400.0:

@@ -60,6 +60,14 @@ class ObstacleConfig:
         return all(_cross(a, b, p) >= 0 for a, b in zip(pts, pts[1:] + pts[:1], strict=True))
 
 
+def threshold_problem(value: float) -> str | None:
+    """What is wrong with an alarm threshold on the gas scale, or None: clean air reads 0, so a
+    threshold of 0 or less raises the alarm before any leak."""
+    if not 0.0 < value <= 100.0:
+        return f"{value:g} is not on the 0-100 scale above clean air (0 < threshold <= 100)"
+    return None
+
+
 @dataclass(frozen=True)
 class FleetConfig:
     """AGVs working the floor's guide lines (a floor layout) on the patrol's clock.
@@ -119,8 +127,9 @@ class ScenarioConfig:
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             raise ValueError(f"obstacles: duplicate name {dup[0]!r}")
-        if not 0.0 <= self.threshold <= 100.0:
-            raise ValueError(f"threshold: {self.threshold:g} is outside the 0-100 scale")
+        problem = threshold_problem(self.threshold)
+        if problem:
+            raise ValueError(f"threshold: {problem}")
         points = [("start", self.start), ("goal", self.goal), ("leak", self.leak)]
         points += [(f"route point {i + 1}", p) for i, p in enumerate(self.route)]
         for role, p in points:

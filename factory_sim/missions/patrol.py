@@ -23,7 +23,7 @@ from factory_sim.config.amr import AmrConfig
 from factory_sim.config.build import load_config
 from factory_sim.config.gas import GasArrayConfig, PlumeConfig
 from factory_sim.config.lidar import LidarConfig
-from factory_sim.config.scenario import ScenarioConfig
+from factory_sim.config.scenario import ScenarioConfig, threshold_problem
 from factory_sim.config.shipped import shipped_path
 from factory_sim.robot import PointFollower, spline_route
 from factory_sim.robot.body import AmrBody
@@ -185,8 +185,8 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
     leak_xy = check_leak(scenario, scenario.leak if leak is None else leak, source)
     leak_time = scenario.leak_time_s if leak_time_s is None else float(leak_time_s)
     threshold = scenario.threshold if threshold is None else float(threshold)
-    if not 0.0 <= threshold <= 100.0:
-        raise NavigationError(f"threshold: {threshold:g} is outside the 0-100 scale")
+    if threshold_problem(threshold):
+        raise NavigationError(f"threshold: {threshold_problem(threshold)}")
     if not scenario.route:
         raise NavigationError(f"{source}: the scenario has no route (the working route's "
                               "waypoints)")

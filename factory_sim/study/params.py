@@ -67,7 +67,7 @@ class PatrolParams:
     robot: str = DEFAULT_AMR
     leak: Point | None = None
     leak_time: float | None = field(default=None, metadata={"min": 0})
-    threshold: float | None = field(default=None, metadata={"min": 0, "max": 100})
+    threshold: float | None = field(default=None, metadata={"gt": 0, "max": 100})
     planner: str = "wastar"
     search: str = "thesis"
     max_time: float = field(default=600.0, metadata={"gt": 0, "max": 86400})
