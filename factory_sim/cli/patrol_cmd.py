@@ -50,8 +50,8 @@ def add_parsers(sub) -> None:
 def cmd_patrol(args) -> int:
     plot = output(args.plot, ".png", "--plot")
     trace = output(args.trace, ".csv", "--trace")
-    if args.threshold is not None and threshold_problem(args.threshold):
-        raise UsageError(f"--threshold: {threshold_problem(args.threshold)}")
+    if args.threshold is not None and (problem := threshold_problem(args.threshold)):
+        raise UsageError(f"--threshold: {problem}")
     if args.leak_time is not None and not 0.0 <= args.leak_time < 1e9:
         raise UsageError(f"--leak-time: must be a time >= 0 s, got {args.leak_time:g}")
     if not 0.0 < args.max_time <= 86400.0:

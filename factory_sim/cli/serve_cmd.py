@@ -63,8 +63,8 @@ def cmd_serve(args) -> int:
     if not SPEED_RANGE[0] <= args.speed <= SPEED_RANGE[1]:
         raise UsageError(f"--speed: must be between {SPEED_RANGE[0]:g} and "
                          f"{SPEED_RANGE[1]:g}, got {args.speed:g}")
-    if args.threshold is not None and threshold_problem(args.threshold):
-        raise UsageError(f"--threshold: {threshold_problem(args.threshold)}")
+    if args.threshold is not None and (problem := threshold_problem(args.threshold)):
+        raise UsageError(f"--threshold: {problem}")
     if args.leak_time is not None and not 0.0 <= args.leak_time < 1e9:
         raise UsageError(f"--leak-time: must be a time >= 0 s, got {args.leak_time:g}")
     scenario, source = load_scenario(args.layout or DEFAULT_PATROL)

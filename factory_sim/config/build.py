@@ -123,6 +123,8 @@ def _convert(tp: Any, value: Any, path: str, file: str | None, line: int | None)
     if origin is Literal:
         if any(value == arg and type(value) is type(arg) for arg in args):
             return value
+        if type(value) is int and str(value) in args:   # an unquoted year: `rules: 2019`
+            return str(value)
         choices = ", ".join(repr(arg) for arg in args)
         raise _fail(f"{value!r} is not one of {choices}", path, file, line)
     if dataclasses.is_dataclass(tp):

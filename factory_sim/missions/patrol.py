@@ -185,8 +185,8 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
     leak_xy = check_leak(scenario, scenario.leak if leak is None else leak, source)
     leak_time = scenario.leak_time_s if leak_time_s is None else float(leak_time_s)
     threshold = scenario.threshold if threshold is None else float(threshold)
-    if threshold_problem(threshold):
-        raise NavigationError(f"threshold: {threshold_problem(threshold)}")
+    if problem := threshold_problem(threshold):
+        raise NavigationError(f"threshold: {problem}")
     if not scenario.route:
         raise NavigationError(f"{source}: the scenario has no route (the working route's "
                               "waypoints)")

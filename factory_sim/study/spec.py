@@ -31,11 +31,10 @@ import itertools
 import json
 import math
 import os
-import types
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
-from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
+from typing import Any
 
 import numpy as np
 
@@ -224,7 +223,6 @@ class _Values:
         return key
 
     def _value(self, name: str, value: Any, path: str, line: int | None) -> Any:
-        value = _year_as_text(self.schema, name, value)
         value = build_field(self.schema, name, value, path=path, file=self.file, line=line)
         if name == "route" and value is not None and value not in self.routes:
             known = ", ".join(sorted(self.routes)) or "none are defined"
@@ -433,19 +431,6 @@ class _Values:
         if full.get("route") is not None:
             full["route"] = [list(p) for p in self.routes[full["route"]]]
         return {k: list(v) if isinstance(v, tuple) else v for k, v in full.items()}
-
-
-def _year_as_text(schema: type, name: str, value: Any) -> Any:
-    """An unquoted YAML number for a parameter whose choices are strings of digits, as
-    `rules: 2019`, is the choice it spells."""
-    if isinstance(value, bool) or not isinstance(value, int):
-        return value
-    tp = get_type_hints(schema).get(name)
-    if get_origin(tp) in (Union, types.UnionType):
-        tp = next((a for a in get_args(tp) if a is not type(None)), tp)
-    if get_origin(tp) is Literal and str(value) in get_args(tp):
-        return str(value)
-    return value
 
 
 def _columns(values: dict[str, Any]) -> dict[str, list]:
