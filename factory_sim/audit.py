@@ -8,15 +8,18 @@ from __future__ import annotations
 
 import math
 import statistics
-import weakref
 from collections import defaultdict
 from itertools import combinations
 
+import numpy as np
+
+from factory_sim.config.robot import AgvConfig
+from factory_sim.fleet.body import AgvBody
 from factory_sim.floor import Floor
 from factory_sim.geometry import segments_cross
+from factory_sim.trajectories import trajectories
 
 EPS = 1e-9
-_CROSSINGS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def occupancy(log) -> tuple[list[tuple[object, float, float, int]], set[int]]:
@@ -100,23 +103,23 @@ def crossing_edges(floor: Floor) -> list[tuple[tuple[str, str], tuple[str, str]]
     Only edges that share a cell of a uniform grid (cells of the median edge length) can cross,
     so large floors are checked in near-linear time rather than pair by pair.
     """
-    if floor not in _CROSSINGS:
-        pos, edges = floor.pos, list(floor.graph.edges)
-        size = max(statistics.median(floor.length(u, v) for u, v in edges), 1e-6)
-        buckets = defaultdict(list)
-        for k, (u, v) in enumerate(edges):
-            (x0, y0), (x1, y1) = pos[u], pos[v]
-            for i in range(math.floor(min(x0, x1) / size), math.floor(max(x0, x1) / size) + 1):
-                for j in range(math.floor(min(y0, y1) / size),
-                               math.floor(max(y0, y1) / size) + 1):
-                    buckets[i, j].append(k)
-        pairs = sorted({pair for ks in buckets.values() for pair in combinations(ks, 2)})
-        key = [(u, v) if u < v else (v, u) for u, v in edges]
-        _CROSSINGS[floor] = [
-            (key[a], key[b]) for a, b in pairs
+    return floor.derived("crossing edges", lambda: _crossing_edges(floor))
+
+
+def _crossing_edges(floor: Floor) -> list[tuple[tuple[str, str], tuple[str, str]]]:
+    pos, edges = floor.pos, list(floor.graph.edges)
+    size = max(statistics.median(floor.length(u, v) for u, v in edges), 1e-6)
+    buckets = defaultdict(list)
+    for k, (u, v) in enumerate(edges):
+        (x0, y0), (x1, y1) = pos[u], pos[v]
+        for i in range(math.floor(min(x0, x1) / size), math.floor(max(x0, x1) / size) + 1):
+            for j in range(math.floor(min(y0, y1) / size), math.floor(max(y0, y1) / size) + 1):
+                buckets[i, j].append(k)
+    pairs = sorted({pair for ks in buckets.values() for pair in combinations(ks, 2)})
+    key = [(u, v) if u < v else (v, u) for u, v in edges]
+    return [(key[a], key[b]) for a, b in pairs
             if segments_cross(pos[edges[a][0]], pos[edges[a][1]], pos[edges[b][0]],
                               pos[edges[b][1]])]
-    return _CROSSINGS[floor]
 
 
 def part_violations(log) -> list[str]:
@@ -159,3 +162,75 @@ def part_violations(log) -> list[str]:
             holder.pop(place, None)
             where[part] = "consumed"
     return problems
+
+
+#: how far a body may move between two poses the body audit samples
+AUDIT_STEP_M = 0.005
+#: poses sampled at once (memory, not accuracy)
+_CHUNK = 20_000
+
+
+def body_overlaps(log, floor: Floor, agv: AgvConfig, until: float) -> int:
+    """Times two AGV bodies overlapped, up to `until`: each pair's runs of overlapping
+    poses, sampled so that no body moves more than `AUDIT_STEP_M` between samples.
+
+    Poses come from the log and the robot's kinematics (`trajectories`), bodies are the
+    robot's rectangles (`AgvBody`), and overlap is the separating-axis test; nothing here
+    asks the traffic manager what it meant to keep apart.
+    """
+    paths = trajectories(log, floor, agv)
+    if len(paths) < 2 or not math.isfinite(until):
+        return 0
+    body = AgvBody.of(agv)
+    speed = max(agv.line_speed_mps, agv.back_speed_mps,
+                math.radians(agv.turn_rate_dps) * body.reach_m)
+    step = AUDIT_STEP_M / speed
+    ids = sorted(paths)
+    overlaps = 0
+    was = np.zeros((len(ids), len(ids)), dtype=bool)   # overlapping at the previous sample
+    for t0 in np.arange(0.0, until, step * _CHUNK):
+        times = np.arange(t0, min(until, t0 + step * _CHUNK), step)
+        poses = [paths[a].poses(times) for a in ids]
+        boxes = [_box(x[on], y[on]) for x, y, _, on in poses]
+        for i, j in combinations(range(len(ids)), 2):
+            if not _near(boxes[i], boxes[j], 2 * body.reach_m):
+                if was[i, j]:
+                    was[i, j] = False
+                continue
+            xi, yi, hi, oni = poses[i]
+            xj, yj, hj, onj = poses[j]
+            near = oni & onj & (np.hypot(xi - xj, yi - yj) < 2 * body.reach_m)
+            hit = np.zeros(len(times), dtype=bool)
+            k = np.flatnonzero(near)
+            if len(k):
+                hit[k] = _rectangles_overlap(body.corners(xi[k], yi[k], hi[k]),
+                                             body.corners(xj[k], yj[k], hj[k]))
+            starts = hit & ~np.concatenate(([was[i, j]], hit[:-1]))
+            overlaps += int(starts.sum())
+            was[i, j] = hit[-1] if len(hit) else was[i, j]
+    return overlaps
+
+
+def _box(x: np.ndarray, y: np.ndarray):
+    """The bounding box of the poses an AGV takes on the field, None if it is off it."""
+    return (x.min(), y.min(), x.max(), y.max()) if len(x) else None
+
+
+def _near(a, b, reach_m: float) -> bool:
+    return (a is not None and b is not None and a[0] - reach_m < b[2] and b[0] - reach_m < a[2]
+            and a[1] - reach_m < b[3] and b[1] - reach_m < a[3])
+
+
+def _rectangles_overlap(a: np.ndarray, b: np.ndarray, depth_m: float = 1e-6) -> np.ndarray:
+    """Separating-axis test of rectangles (n, 4, 2) against rectangles (n, 4, 2): True where
+    they overlap by more than `depth_m` along every axis."""
+    overlap = np.ones(len(a), dtype=bool)
+    for rect in (a, b):
+        for e in (1, 2):
+            axis = rect[:, e] - rect[:, e - 1]
+            axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+            pa = np.einsum("nkd,nd->nk", a, axis)
+            pb = np.einsum("nkd,nd->nk", b, axis)
+            gap = np.minimum(pa.max(1), pb.max(1)) - np.maximum(pa.min(1), pb.min(1))
+            overlap &= gap > depth_m
+    return overlap

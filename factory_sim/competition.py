@@ -8,7 +8,9 @@ from dataclasses import dataclass
 from functools import cache
 from operator import itemgetter
 
-from factory_sim.audit import count_collisions, part_violations
+import numpy as np
+
+from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import DelayConfig, LayoutConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.shipped import load_agv, load_layout
@@ -121,7 +123,7 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
         else:
             source = "<layout>"
         floor = Floor(layout, source)
-    agv_cfg = robot if isinstance(robot, AgvConfig) else _agv_config(robot)
+    agv_cfg = robot if isinstance(robot, AgvConfig) else load_agv(robot)
     if start not in floor.starts:
         raise RoundError(f"--start: {start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")
@@ -147,7 +149,7 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
     scores = score_plant(run.plant, types, rules, limit_s)
     return RoundResult(
         round=round, agvs=agvs, rules=rules, seed=seed, start=start, **scores,
-        collisions=count_collisions(log, floor, until=run.env.now),
+        collisions=body_overlaps(log, floor, agv_cfg, run.env.now),
         deadlocks=0 if progressed or scores["finished"] else 1,   # finished: no work left
         distance_m=tuple(a.distance_m for a in run.agvs),
         part_errors=tuple(part_violations(log)), event_log=EventLog(log))
@@ -157,9 +159,28 @@ def draw_boxes(round_no: int, boxes: str | None, slots: int, rng) -> tuple[PartT
     """The round's parts: `boxes` checked against the rules, or, when None, an arrangement
     drawn from `rng` among those the round allows."""
     if boxes is None:
-        options = arrangements(round_no, slots) if round_no in ROUND_TYPES else []
-        boxes = options[int(rng.integers(len(options)))] if options else ""
+        boxes = _drawn_arrangement(round_no, slots, rng) if round_no in ROUND_TYPES else ""
     return check_boxes(round_no, boxes, slots)
+
+
+def _drawn_arrangement(round_no: int, slots: int, rng) -> str:
+    """The arrangement at a uniformly drawn index of `arrangements(round_no, slots)`, found
+    without listing them (a 16-slot floor has 3^16).
+
+    The list is every string over the round's letters in lexicographic order; round 2 leaves
+    out only its very last one (no semi part, all processed), so an index counts in the base of
+    the letters either way."""
+    letters = "".join(t.letter for t in ROUND_TYPES[round_no])
+    count = len(letters) ** slots - (round_no == 2)
+    if count <= np.iinfo(np.int64).max:
+        index = int(rng.integers(count))
+    else:   # beyond one draw's range: a digit per slot is as uniform
+        return "".join(letters[int(d)] for d in rng.integers(len(letters), size=slots))
+    digits = []
+    for _ in range(slots):
+        index, digit = divmod(index, len(letters))
+        digits.append(letters[digit])
+    return "".join(reversed(digits))
 
 
 def score_plant(plant, types: tuple[PartType, ...], rules: str, limit_s: float) -> dict:
@@ -177,17 +198,6 @@ def score_plant(plant, types: tuple[PartType, ...], rules: str, limit_s: float) 
                              if p["correct"] and p["kind_of_place"] == "outgoing"),
             "placements": placements, "finished": finished,
             "time_s": round_time(last if finished else limit_s)}
-
-
-def _agv_config(robot: str | None) -> AgvConfig:
-    """The AGV file named, or the kit AGV when none is."""
-    return _kit_agv() if robot is None else load_agv(robot)
-
-
-@cache
-def _kit_agv() -> AgvConfig:
-    """The shipped kit AGV, found once: looking for the shipped file costs more than a round."""
-    return load_agv()
 
 
 def round_time(t: float) -> float:

@@ -62,6 +62,16 @@ class Floor:
         self.pos: dict[str, Point] = {n: d["pos"] for n, d in self.graph.nodes(data=True)}
         self.machines: tuple[MachineConfig, ...] = layout.machines
         self.place_of_node = {p.node: p for p in self.places.values()}
+        self._derived: dict = {}
+
+    def derived(self, key, make):
+        """What is worked out once from this floor (routers, conflict tables, the crossing list),
+        made by `make()` on first asking and kept on the floor itself, so that it lives exactly
+        as long as the floor does."""
+        value = self._derived.get(key)
+        if value is None:
+            value = self._derived[key] = make()
+        return value
 
     def places_of_kind(self, kind: str) -> list[Place]:
         """Places of one kind in layout order."""

@@ -8,7 +8,6 @@ is full never accepts a new part. Part types are hidden until an AGV touches the
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,18 +51,11 @@ class PlantLayout:
         self.lanes = {t: tuple((m.name, m.input, m.output) for m in floor.machines if m.type == t)
                       for t in MACHINE_TRANSFORM}
         self.outgoing = tuple(p.name for p in floor.places_of_kind("outgoing"))
-        self.parking = tuple(p.name for p in floor.places_of_kind("parking"))
-
-
-_LAYOUTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def plant_layout(floor: Floor) -> PlantLayout:
     """The shared `PlantLayout` of a floor."""
-    layout = _LAYOUTS.get(floor)
-    if layout is None:
-        layout = _LAYOUTS[floor] = PlantLayout(floor)
-    return layout
+    return floor.derived("plant layout", lambda: PlantLayout(floor))
 
 
 class Plant:

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field, fields
 RECORD_FIELDS = {
     "move": ("agv", "node", "to", "until"),
     "wait": ("agv", "node", "until"),
+    "back": ("agv", "node"),
     "enter": ("agv", "node"),
     "exit": ("agv", "node"),
     "part": ("part", "place"),

@@ -9,7 +9,6 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
-import weakref
 from dataclasses import dataclass
 from functools import cache, cached_property
 
@@ -18,7 +17,6 @@ from factory_sim.floor import Floor, FloorError
 from factory_sim.geometry import direction_deg, turn_angle_deg
 
 INF = math.inf
-_ROUTERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,13 +51,7 @@ class Route:
 
 def router_for(floor: Floor, agv: AgvConfig) -> Router:
     """The shared router of a floor and robot type: routes are immutable, so runs share them."""
-    per_floor = _ROUTERS.get(floor)
-    if per_floor is None:
-        per_floor = _ROUTERS[floor] = {}
-    router = per_floor.get(agv)
-    if router is None:
-        router = per_floor[agv] = Router(floor, agv)
-    return router
+    return floor.derived(("router", agv), lambda: Router(floor, agv))
 
 
 class _TimesFrom(dict):

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from operator import itemgetter
 
-from factory_sim.audit import count_collisions, part_violations
+from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import SupplyConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.shipped import load_agv, load_layout
@@ -87,6 +87,6 @@ def run_shift(agvs: int = 20, hours: float = 8.0, seed: int = 0, layout=DEFAULT_
         utilisation=tuple(min(1.0, a.busy_s / limit) for a in run.agvs),
         waiting_s=tuple(a.wait_s for a in run.agvs),
         distance_m=tuple(a.distance_m for a in run.agvs), parts_in_system=in_system,
-        collisions=count_collisions(log, floor, until=run.env.now) if audit else -1,
+        collisions=body_overlaps(log, floor, run.agv, run.env.now) if audit else -1,
         deadlocks=len(run.blocked), part_errors=tuple(part_violations(log)) if audit else (),
         event_log=EventLog(log))

@@ -122,22 +122,26 @@ def test_reservations_never_delay_a_lone_agv(field, kit_agv, trips):
     route it asks for, on arrival or after a pause, is granted at once."""
     places = sorted(field.places)
     router = router_for(field, kit_agv)
-    traffic = WindowTraffic(simpy.Environment())
+    traffic = WindowTraffic(simpy.Environment(), field, router, kit_agv, "start_sw")
     at, now = places[0], 0.0
     for k, pause_s in trips:
         dest = places[k % len(places)]
         if dest == at:
             continue
         route = router.route(at, dest)
-        assert traffic.request(0, route, now, True) == now
+        assert traffic.request(0, route, now).start == now
         now += route.duration_s + pause_s
         at = dest
 
 
-def test_more_agvs_do_not_take_longer_on_average(field):
+def test_a_second_agv_helps_where_bodies_leave_room(field):
+    """Round 1 has room for two bodies at work; in round 3 the machines' lanes, 0.15 m apart
+    for 0.20 m wide robots, leave a second AGV little to do, but it costs no time on average."""
+    assert run_round(1, "BBBB", 2, floor=field).time_s < 0.8 * run_round(1, "BBBB", 1,
+                                                                         floor=field).time_s
     times = {k: sum(run_round(3, b, k, floor=field).time_s for b in arrangements(3))
-             for k in (1, 3)}
-    assert times[3] < times[1]
+             for k in (1, 2)}
+    assert times[2] <= times[1]
 
 
 def test_the_audit_catches_collisions_when_nothing_is_reserved(field):

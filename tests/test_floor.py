@@ -107,6 +107,9 @@ def test_the_crossing_check_finds_edges_that_cross_between_nodes():
         def length(self, u, v):
             return math.dist(self.pos[u], self.pos[v])
 
+        def derived(self, key, make):
+            return make()
+
     assert crossing_edges(TwoDiagonals()) == [(("a", "b"), ("c", "d"))]
 
 

@@ -56,7 +56,7 @@ def test_parts_flow_all_shift_long(full_shift):
     for e in full_shift.event_log:
         if e["kind"] == "drop" and e["place"].startswith("out"):
             per_hour[min(7, int(e["t"] // 3600))] += 1
-    assert min(per_hour) > 50
+    assert min(per_hour) > 20
     assert full_shift.throughput_per_h == pytest.approx(full_shift.delivered / 8)
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import fields
-from functools import cache
+from functools import lru_cache
 from pathlib import Path
 
 from .amr import AmrConfig
@@ -70,11 +70,15 @@ def load_layout(path: str | Path | None = None) -> tuple[LayoutConfig, str]:
 
 def load_agv(path: str | Path | None = None) -> AgvConfig:
     """An AGV definition (the kit AGV by default)."""
-    return _load_agv(str(resolve("robots", path, DEFAULT_AGV)))
+    p = resolve("robots", path, DEFAULT_AGV)
+    stat = p.stat() if p.is_file() else None
+    return _load_agv(str(p), stat and (stat.st_mtime_ns, stat.st_size))
 
 
-@cache
-def _load_agv(path: str) -> AgvConfig:
+@lru_cache(maxsize=64)
+def _load_agv(path: str, version: tuple[int, int] | None) -> AgvConfig:
+    """Kept by path and the file's (mtime, size), so an edited robot file is read anew: a
+    round takes less time than parsing its robot."""
     return _load(AgvConfig, Path(path))
 
 

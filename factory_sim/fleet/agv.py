@@ -2,17 +2,23 @@
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 from factory_sim.fleet.dispatch import Job
 from factory_sim.plant import Part
+from factory_sim.routing import Route
 
 if TYPE_CHECKING:
     from factory_sim.fleet.operation import FleetRun
 
 
 class Agv:
-    """A vehicle of the fleet. `node` is None while it waits off the field (in its start area)."""
+    """A vehicle of the fleet. `node` is None while it waits off the field (in its start area).
+
+    At a dock it has an escape booked (`escape`, leaving at `escape_s`): where it goes if its
+    next route cannot leave in time, or if it has nothing more to do there.
+    """
 
     def __init__(self, ident: int, run: FleetRun, start_node: str):
         self.id = ident
@@ -20,78 +26,93 @@ class Agv:
         self.start_node = start_node
         self.node: str | None = None
         self.carrying: Part | None = None
-        self.order: Job | None = None
         self.idle = True
         self.distance_m = 0.0
         self.busy_s = 0.0
         self.wait_s = 0.0
+        self.escape: Route | None = None
+        self.escape_s = math.inf
 
     def process(self):
-        """The AGV's life: take a job, do it step by step, and wait for the plant to change when
-        idle.
-
-        Driving is done here rather than in a generator of its own: every edge is a simpy event,
-        and each generator between the clock and this loop would be resumed at every one.
-        """
+        """The AGV's life: take a job, do it step by step; with none, leave the dock for where
+        it may stay, and wait there for the plant to change."""
         run = self.run_
-        env, traffic, route_of, blocked = run.env, run.traffic, run.router.route, run.blocked
-        timeout, append, me, start_node = env.timeout, run.log.append, self.id, self.start_node
+        env = run.env
         while True:
-            job = self._next_job()
+            job = run.assign(self)
             if job is None:
+                if self.escape is not None:
+                    yield from self._drive(self.escape, self.escape_s)
                 self.idle = True
                 yield run.plant.changed
                 continue
             self.idle = False
             began = env.now
             for step in self._steps(job):
-                if not isinstance(step, str):   # a manoeuvre: stand at the dock that long
-                    yield timeout(step)
-                    continue
-                entering = self.node is None
-                src = start_node if entering else self.node
-                if src == step and not entering:
-                    continue
-                route = route_of(src, step)
-                ends_open = step != start_node   # a route back to the start leaves the field
-                now = env.now
-                start = traffic.request(me, route, now, ends_open)
-                if start is None:
-                    blocked.add(me)
-                    while (start := traffic.request(me, route, env.now, ends_open)) is None:
-                        yield traffic.changed
-                    blocked.discard(me)
-                    now = env.now
-                if start > now:
-                    append((now, "wait", me, src, start))
-                    self.wait_s += start - now
-                    yield timeout(start - now)
-                    now = env.now
-                if entering:
-                    append((start, "enter", me, src))
-                self.node = step   # from here on the AGV stands for its (claimed) destination
-                for here, there, depart, arrive in route.legs:
-                    until = start + arrive
-                    append((start + depart, "move", me, here, there, until))
-                    delay = until - now
-                    if delay <= 0.0:
-                        delay = 0.0
-                    yield timeout(delay)
-                    now += delay   # the clock's own sum, so no need to ask it
-                self.distance_m += route.length_m
-                if not ends_open:
-                    append((env.now, "exit", me, step))
-                    self.node = None
+                if isinstance(step, str):
+                    yield from self._go(step)
+                else:   # a manoeuvre: stand at the dock that long
+                    yield env.timeout(step)
             self.busy_s += env.now - began
 
-    def _next_job(self) -> Job | None:
-        """An order given while idle, if it still applies; else whatever dispatch assigns."""
+    def _go(self, dest: str):
+        """Drive to `dest`: book the route, or take the escape when it cannot leave in time."""
         run = self.run_
-        order, self.order = self.order, None
-        if order is not None and order.source != self.node:
-            run.release(order.dest)   # the AGV has left that dock already
-            order = None
-        return order or run.assign(self)
+        traffic, env = run.traffic, run.env
+        if self.node is not None and self.node in traffic.refuges:
+            yield env.timeout(self._back_off())   # it drove in: back out and turn first
+        while True:
+            entering = self.node is None
+            route = run.router.route(self.start_node if entering else self.node, dest)
+            may_wait = entering or self.node in traffic.refuges
+            grant = traffic.request(self.id, route, env.now, entering, may_wait)
+            if grant is not None and grant.booked:
+                break
+            if self.escape is not None:
+                yield from self._drive(self.escape, self.escape_s)
+                continue
+            if grant is not None:   # ask again when it might leave, or on a change before
+                yield traffic.changed | env.timeout(grant.start - env.now)
+                continue
+            run.blocked.add(self.id)   # no departure at any time yet (a fleet must never be)
+            yield traffic.changed
+            run.blocked.discard(self.id)
+        yield from self._drive(route, grant.start)
+        self.escape, self.escape_s = grant.escape, grant.escape_s
+
+    def _drive(self, route: Route, start: float):
+        """Wait for `start`, then drive `route` (booked); leave the field if it ends there."""
+        run = self.run_
+        env, append, me = run.env, run.log.append, self.id
+        now = env.now
+        if start > now:
+            append((now, "wait", me, route.nodes[0], start))
+            self.wait_s += start - now
+            yield env.timeout(start - now)
+            now = start
+        if self.node is None:
+            append((start, "enter", me, route.nodes[0]))
+        self.node = route.nodes[-1]   # from here on the AGV stands for its (claimed) destination
+        self.escape, self.escape_s = None, math.inf
+        for here, there, depart, arrive in route.legs:
+            until = start + arrive
+            append((start + depart, "move", me, here, there, until))
+            delay = until - now
+            if delay <= 0.0:
+                delay = 0.0
+            yield env.timeout(delay)
+            now += delay   # the clock's own sum, so no need to ask it
+        self.distance_m += route.length_m
+        if self.node == self.start_node:
+            append((env.now, "exit", me, self.node))
+            self.node = None
+
+    def _back_off(self) -> float:
+        """Log the start of backing off the dock and turning about; its duration."""
+        run = self.run_
+        run.log.append((run.env.now, "back", self.id, self.node))
+        self.distance_m += run.agv.back_off_m
+        return run.agv.leave_dock_s
 
     def _steps(self, job: Job):
         """What a job takes, as it unfolds: a node to drive to, or the seconds of a manoeuvre.
@@ -100,11 +121,6 @@ class Agv:
         sees the plant as that step left it.
         """
         run, agv, plant = self.run_, self.run_.agv, self.run_.plant
-        leave_s = agv.leave_dock_s
-        if job.kind == "leave":
-            yield job.dest
-            run.release(job.dest)
-            return
         yield job.source
         part = plant.contents[job.source]
         dest = job.dest
@@ -113,19 +129,17 @@ class Agv:
             plant.read(part, self.id)
             dest = run.book_destination(self, job.source, part)
             if dest is None:    # nowhere to take it yet: leave it, its type is now known
-                yield leave_s
-                self.distance_m += agv.back_off_m
+                yield self._back_off()
                 run.release(job.source)
                 return
         yield agv.magnet_s
         self.carrying = plant.take(job.source, self.id)
-        yield leave_s
-        self.distance_m += agv.back_off_m
+        yield self._back_off()
         run.release(job.source)
         yield dest
         yield agv.magnet_s
         plant.put(self.carrying, dest, self.id)
         self.carrying = None
-        yield leave_s
-        self.distance_m += agv.back_off_m
+        yield self._back_off()
         run.release(dest)
+

@@ -16,12 +16,8 @@ from factory_sim.routing import Router
 
 class Job(NamedTuple):
     """Go to `source`; pick its part and take it to `dest` (None: decide once the type is read).
-
-    A job with `kind == "leave"` sends the idle AGV standing at `source` to `dest`, a free
-    parking place or its start area (off the field), to free that dock for another.
     """
 
-    kind: str
     source: str
     dest: str | None = None
 

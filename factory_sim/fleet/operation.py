@@ -59,9 +59,9 @@ class FleetRun:
         self.router = router or router_for(floor, agv)
         # a lone AGV meets nobody: every policy grants its routes at once, so book nothing
         policy = TRAFFIC_POLICIES["none" if n_agvs == 1 else traffic]
-        self.traffic = policy(self.env, headway_s)
-        self.dispatcher = DISPATCH_POLICIES[dispatch](self.router)
         start_node = floor.starts[start].node
+        self.traffic = policy(self.env, floor, self.router, agv, start_node, headway_s)
+        self.dispatcher = DISPATCH_POLICIES[dispatch](self.router)
         self.blocked: set[int] = set()   # AGVs whose route cannot be booked at any time yet
         self.agvs = [Agv(i, self, start_node) for i in range(n_agvs)]
         for vehicle in self.agvs:
@@ -81,7 +81,7 @@ class FleetRun:
         if dests:
             dest = self._destination(source, dests)
             self._book(agv, self.plant.contents[source], dest)
-        return Job("fetch", source, dest)
+        return Job(source, dest)
 
     def book_destination(self, agv: Agv, at: str, part: Part) -> str | None:
         """Once a part's type is read: book where it goes, or None if nowhere is free."""
@@ -102,20 +102,6 @@ class FleetRun:
     def _book(self, agv: Agv, part: Part, dest: str) -> None:
         self.plant.book(part, dest)
         self.plant.claims[dest] = agv.id
-        for other in self.agvs:
-            if other is not agv and other.node == dest and other.idle:
-                other.order = Job("leave", dest, self._parking_for(other))
-                self.plant.notify()
-
-    def _parking_for(self, agv: Agv) -> str:
-        """The soonest-reached free parking place, claimed for `agv`; else its start area."""
-        taken = {a.node for a in self.agvs} | set(self.plant.claims)
-        free = [p for p in self.plant.layout.parking if p not in taken]
-        if not free:
-            return agv.start_node
-        best = self.dispatcher.pick_destination(agv.node, free)
-        self.plant.claims[best] = agv.id
-        return best
 
     def run_until(self, done: simpy.Event, limit_s: float) -> bool:
         """Run the clock until `done` fires or `limit_s`; False if the run stalled.

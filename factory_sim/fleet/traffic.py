@@ -1,13 +1,17 @@
 """Traffic management: who may be on which node and edge, and when.
 
-Policy `windows` (the default) is time-windowed reservation. A route's timing is fixed once the
-AGV leaves (see `routing`), so before leaving a lane end the AGV books every node and edge of its
-route for the exact interval it will hold it, choosing the earliest departure at which no window
-overlaps anyone else's. Between routes an AGV stands at a lane end (a dock or a start area, never
-a junction) holding only that node, open-ended. Two facts make this deadlock-free: a granted
-route never waits midway, so every finite window ends; and no route passes through a lane end,
-so an AGV standing still blocks only its own dock, which the dispatcher gives to nobody else
-(or, if it is idle, sends it away first). Waiting is therefore only ever for windows that end.
+Policy `windows` (the default) is time-windowed reservation of the floor's resources, where two
+resources conflict when AGV bodies on them could touch (`clearance`). A route's timing is fixed
+once the AGV leaves (see `routing`), so before leaving a lane end the AGV books every node and
+edge of its route for the exact interval it holds it, at the earliest departure at which no
+window meets a conflicting window of another AGV.
+
+Every booking ends where its AGV may stand for as long as it needs: off the field (through a
+start area) or at a refuge (`clearance.refuges`). A route to a dock is therefore booked with the
+manoeuvre there and with an escape from the dock to such a place; at the dock, the AGV either
+books its next route to leave before its escape would, or drives the escape. So every window
+but a refuge's is finite, and a refuge touches no route: no request waits on a window that never
+ends, and the fleet cannot deadlock.
 
 Policy `none` reserves nothing: it exists to show that the audit catches collisions, and a
 fleet of one AGV uses it whatever the policy asked, since an AGV's windows never conflict with
@@ -17,138 +21,210 @@ its own.
 from __future__ import annotations
 
 import math
-from functools import cache
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import simpy
 
-from factory_sim.routing import Route
+from factory_sim.config.robot import AgvConfig
+from factory_sim.fleet.clearance import Resource, conflicts, edge_key, refuges
+from factory_sim.floor import Floor
+from factory_sim.routing import Route, Router
 
 INF = math.inf
-Resource = str | tuple[str, str]
+#: the nearest refuges tried as a dock's escape, besides leaving the field
+ESCAPES_TRIED = 2
 
 
-def edge_key(u: str, v: str) -> tuple[str, str]:
-    """An undirected edge as a resource: travelling u->v and v->u use the same lane."""
-    return (u, v) if u < v else (v, u)
+class Grant(NamedTuple):
+    """A route's departure and the escape booked from its destination (None where the AGV may
+    stay), leaving at `escape_s`; unless `booked` is False: then nothing is booked, and
+    `start` is when to ask again."""
+
+    start: float
+    escape: Route | None
+    escape_s: float
+    booked: bool = True
 
 
-@cache
-def route_windows(route: Route, ends_open: bool) -> tuple[tuple[Resource, float, float], ...]:
-    """Every node and edge of a route with the interval it is held, relative to departure.
+def route_windows(route: Route, offset: float = 0.0) -> list[tuple[Resource, float, float]]:
+    """Every node and edge of a route with the interval it is held, relative to departure
+    (plus `offset`), the last node's only at the arrival instant.
 
     A node is held from arrival until the robot reaches the next node; an edge from departure
-    from its first node until arrival at its second; the final node open-ended unless the robot
-    leaves the field there.
+    from its first node until arrival at its second.
     """
     nodes, arrive, depart = route.nodes, route.arrive_s, route.depart_s
     windows: list[tuple[Resource, float, float]] = []
     for i in range(len(nodes) - 1):
-        windows.append((nodes[i], arrive[i], arrive[i + 1]))
-        windows.append((edge_key(nodes[i], nodes[i + 1]), depart[i], arrive[i + 1]))
-    windows.append((nodes[-1], arrive[-1], INF if ends_open else arrive[-1]))
-    return tuple(windows)
+        windows.append((nodes[i], offset + arrive[i], offset + arrive[i + 1]))
+        windows.append((edge_key(nodes[i], nodes[i + 1]), offset + depart[i],
+                        offset + arrive[i + 1]))
+    windows.append((nodes[-1], offset + arrive[-1], offset + arrive[-1]))
+    return windows
 
 
 class TrafficPolicy(Protocol):
     """What an AGV asks of the traffic manager."""
 
     changed: simpy.Event
+    refuges: frozenset[str]   # where an AGV drives in to stay, and backs out of to leave
 
-    def request(self, agv: int, route: Route, now: float, ends_open: bool) -> float | None:
-        """Book `route` at the earliest safe departure >= now; None if blocked indefinitely."""
+    def request(self, agv: int, route: Route, now: float, entering: bool,
+                may_wait: bool) -> Grant | None:
+        """Book `route` to leave at the earliest safe time; None if the AGV cannot stand
+        where it is until then.
+
+        `entering`: the AGV is off the field until it leaves, so it stands nowhere before.
+        `may_wait`: it may stay where it is (off the field or at a refuge), so it books only
+        a departure at once, and is told when to ask again otherwise: a booking far ahead
+        would only stand in the way of the AGVs at work."""
 
 
 class WindowTraffic:
-    """Time-windowed reservations of nodes and edges.
+    """Time-windowed reservations of conflicting nodes and edges, every booking ending where
+    its AGV may stay."""
 
-    Each AGV's latest route is entered in the table only when another AGV asks for a route, as
-    only others' windows can conflict with a request. A route whose windows are all over by its
-    AGV's next request (the usual case: a pick or drop comes between) is never entered at all.
-    """
-
-    def __init__(self, env: simpy.Environment, headway_s: float = 0.5):
-        self.env = env
-        self.headway_s = headway_s
-        self.table: dict[Resource, list[tuple]] = {}  # resource -> [(start, end, agv), ...]
-        self.standing: dict[int, tuple] = {}           # agv -> (node, its open-ended window)
-        self.latest: dict[int, tuple] = {}   # agv -> (route, windows, asked, start), not entered
+    def __init__(self, env: simpy.Environment, floor: Floor, router: Router, agv: AgvConfig,
+                 home: str, headway_s: float = 0.5):
+        self.env, self.router, self.home, self.headway_s = env, router, home, headway_s
+        self.conflicts = conflicts(floor, agv)
+        self.refuges = frozenset(refuges(floor, agv))
+        #: the longest an AGV stands at a dock: read, magnet, back off and turn about
+        self.dwell_s = agv.rfid_read_s + agv.magnet_s + agv.leave_dock_s
+        #: resource -> the windows of others on it or on any resource in conflict with it
+        self.table: dict[Resource, list[tuple[float, float, int]]] = {}
+        self.mine: dict[int, list[tuple[Resource, tuple]]] = {}   # agv -> what it has entered
+        self.ends: dict[int, float] = {}   # agv -> when the last of its windows ends
         self.changed = env.event()
 
-    def request(self, agv: int, route: Route, now: float, ends_open: bool) -> float | None:
-        latest = self.latest
-        if len(latest) > 1 or agv not in latest:   # others' routes are not in the table yet
-            for other in [a for a in latest if a != agv]:
-                self._enter(other, latest.pop(other), now)
-        windows = route_windows(route, ends_open)
-        # with nothing entered, nobody else holds anything
-        start = self._earliest(agv, windows, now) if self.table else now
+    def request(self, agv: int, route: Route, now: float, entering: bool = False,
+                may_wait: bool = False) -> Grant | None:
+        dest, standing = route.nodes[-1], not entering
+        windows = route_windows(route)
+        if dest == self.home:
+            plans = [(None, windows)]
+        elif dest in self.refuges:
+            windows[-1] = (dest, route.arrive_s[-1], INF)
+            plans = [(None, windows)]
+        else:
+            plans = self._with_escapes(windows, route)
+        best = (None, None, None)
+        retry = INF
+        for escape, plan in plans:
+            if may_wait:   # only a departure now will do: stop at the first conflict
+                blocked_until = self._blocked_until(agv, plan, now)
+                if blocked_until is not None:
+                    retry = min(retry, blocked_until)
+                    continue
+                t = now
+            else:
+                t = self._earliest(agv, plan, now, standing)
+            if t is not None and (best[0] is None or t < best[0]):
+                best = t, escape, plan
+            if t == now:
+                break
+        start, escape, plan = best
         if start is None:
-            return None
-        standing = self.standing.pop(agv, None)
-        if standing is not None:
-            self.table[standing[0]].remove(standing[1])
-        previous = latest.pop(agv, None)
-        if previous is not None:
-            self._leave(agv, previous, now)
-        latest[agv] = (route, windows, now, start)
+            return Grant(retry, None, INF, booked=False) if may_wait else None
+        self._replace(agv, plan, start, now if not entering else start, route.nodes[0])
         if self.changed.callbacks:
             event, self.changed = self.changed, self.env.event()
             event.succeed()
-        return start
+        escape_s = INF if escape is None else start + route.arrive_s[-1] + self.dwell_s
+        return Grant(start, escape, escape_s)
 
-    def _leave(self, agv: int, booking: tuple, now: float) -> None:
-        """`agv`, granted a new route, gives up the end of `booking`, its previous route, which
-        nobody has entered yet; what else of that route is not over goes into the table now."""
-        route, windows, asked, start = booking
-        if start + route.duration_s + self.headway_s > now:   # its last finite window's end
-            if windows[-1][2] == INF:
-                windows = windows[:-1]
-            if windows:
-                self._enter(agv, (route, windows, asked, start), now)
+    def _with_escapes(self, windows, route: Route):
+        """The route's windows with the dwell at its dock and each escape from there: leaving
+        the field first, then the nearest refuges."""
+        dest, arrive = route.nodes[-1], route.arrive_s[-1]
+        dwell = (dest, arrive, arrive + self.dwell_s)
+        way_out = self.router.route(dest, self.home)
+        yield way_out, [*windows[:-1], dwell, *route_windows(way_out, arrive + self.dwell_s)]
+        times = self.router.times_from(dest)
+        for refuge in sorted(self.refuges, key=lambda r: (times[r], r))[:ESCAPES_TRIED]:
+            escape = self.router.route(dest, refuge)
+            tail = route_windows(escape, arrive + self.dwell_s)
+            tail[-1] = (refuge, tail[-1][1], INF)
+            yield escape, [*windows[:-1], dwell, *tail]
 
-    def _enter(self, agv: int, booking: tuple, now: float) -> None:
-        """Put the windows of a route granted at `asked` to leave at `start` in the table."""
-        route, windows, asked, start = booking
-        h, table, first = self.headway_s, self.table, route.nodes[0]
-        for res, a, b in windows:   # the start node is held from the request, not from departure
-            window = (asked if res == first else start + a, start + b + h, agv)
-            held = table.get(res)
-            if held is None:
-                table[res] = [window]
-                continue
-            if len(held) > 3:
-                held[:] = [w for w in held if w[1] > now]   # forget windows that are over
-            held.append(window)
-        if windows[-1][2] == INF:
-            self.standing[agv] = (route.nodes[-1], window)
+    def _replace(self, agv: int, plan, start: float, held_from: float, first: str) -> None:
+        """Forget what `agv` had booked (its past route, and the dwell and escape it will not
+        take) and enter `plan`, leaving at `start`.
 
-    def _earliest(self, agv: int, windows, now: float) -> float | None:
-        """The earliest t >= now at which none of `windows`, shifted by t, meets another's."""
+        Each window is entered under every resource it conflicts with, so that a request
+        reads one list per window of its own."""
+        table, h, conflicting = self.table, self.headway_s, self.conflicts
+        self._forget(agv)
+        for other_agv in [a for a, end in self.ends.items() if end <= held_from]:
+            self._forget(other_agv)   # all over: nobody need read them again
+        entered = []
+        for k, (res, a, b) in enumerate(plan):
+            # the AGV stands on its first node from the request, not from departure
+            window = (held_from if k == 0 and res == first else start + a, start + b + h, agv)
+            for other in conflicting[res]:
+                table.setdefault(other, []).append(window)
+            entered.append((res, window))
+        self.mine[agv] = entered
+        self.ends[agv] = max(w[1] for _, w in entered)
+
+    def _forget(self, agv: int) -> None:
+        table, conflicting = self.table, self.conflicts
+        for res, window in self.mine.pop(agv, ()):
+            for other in conflicting[res]:
+                held = table[other]
+                held.remove(window)
+                if not held:
+                    del table[other]
+        self.ends.pop(agv, None)
+
+    def _blocked_until(self, agv: int, windows, now: float) -> float | None:
+        """None if `windows` can leave now; else a time before which they cannot."""
         table, h = self.table, self.headway_s
+        for res, a, b in windows:
+            for c, d, other in table.get(res, ()):
+                if other != agv and c - (b + h) < now < d - a:
+                    return d - a
+        return None
+
+    def _earliest(self, agv: int, windows, now: float, standing: bool) -> float | None:
+        """The earliest t >= now at which none of `windows`, shifted by t, meets a conflicting
+        window of another AGV.
+
+        `standing`: the AGV stands on the first window's resource until it leaves, so that
+        window runs from now, and another's window there later bounds how long it can wait.
+        """
+        table, h = self.table, self.headway_s
+        latest = INF
+        if standing:
+            res, _, b = windows[0]
+            for c, d, other in table.get(res, ()):
+                if other != agv and d > now and c - b - h < latest:
+                    latest = c - b - h
+            windows = windows[1:]
         forbidden = []
         for res, a, b in windows:
             for c, d, other in table.get(res, ()):
                 if other != agv and d - a > now:
                     forbidden.append((c - (b + h), d - a))
-        if not forbidden:
-            return now   # no window of anyone else's can meet these
         t = now
         for lo, hi in sorted(forbidden):
             if lo >= t:
                 break
             t = max(t, hi)
-        return None if t == INF else t
+        return None if t > latest or t == INF else t
 
 
 class NoTraffic:
     """No reservations at all: every route leaves at once."""
 
-    def __init__(self, env: simpy.Environment, headway_s: float = 0.0):
+    refuges: frozenset[str] = frozenset()
+
+    def __init__(self, env: simpy.Environment, *args, **kwargs):
         self.changed = env.event()
 
-    def request(self, agv: int, route: Route, now: float, ends_open: bool) -> float:
-        return now
+    def request(self, agv: int, route: Route, now: float, entering: bool = False,
+                may_wait: bool = False) -> Grant:
+        return Grant(now, None, INF)
 
 
 TRAFFIC_POLICIES = {"windows": WindowTraffic, "none": NoTraffic}

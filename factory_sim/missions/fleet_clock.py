@@ -16,14 +16,14 @@ from dataclasses import dataclass
 from operator import itemgetter
 from pathlib import Path
 
-from factory_sim.audit import count_collisions
+from factory_sim.audit import body_overlaps
 from factory_sim.config.scenario import FleetConfig, ObstacleConfig
 from factory_sim.config.shipped import load_layout
+from factory_sim.fleet.body import AgvBody
 from factory_sim.floor import Floor
 from factory_sim.replay import Replay
 from factory_sim.results import EventLog
 from factory_sim.shift import start_shift
-from factory_sim.world.footprint import rectangle
 
 
 @dataclass(frozen=True)
@@ -89,11 +89,11 @@ class SharedFleet:
         replay = Replay(list(log), self.floor)
         footprints = ()
         if self.stopped_at is not None:
-            agv = self.run.agv
+            body = AgvBody.of(self.run.agv)
             poses = [replay.agv_pose(a.id, until) for a in self.run.agvs]
             footprints = tuple(
                 ObstacleConfig(name=f"agv_{k}", kind="polygon",
-                               points=rectangle(pose, agv.length_m, agv.width_m))
+                               points=tuple(map(tuple, body.corners(*pose).tolist())))
                 for k, pose in enumerate(poses) if pose is not None)
         return log, footprints, replay
 
@@ -106,7 +106,7 @@ class SharedFleet:
             layout=self.floor.source, agvs=self.config.agvs,
             stop_on_alarm=self.stop_on_alarm, stopped_at_s=self.stopped_at,
             until_s=until, delivered=self.run.plant.in_outgoing,
-            collisions=count_collisions(log.records, self.floor, until=until),
+            collisions=body_overlaps(log.records, self.floor, self.run.agv, until),
             positions=tuple(replay.agv_at(a.id, until) for a in self.run.agvs),
             footprints=footprints,
             floor=self.floor, event_log=log)

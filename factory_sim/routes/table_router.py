@@ -10,16 +10,12 @@ place) falls back to the router and is named in `unlisted`, so a test can insist
 
 from __future__ import annotations
 
-import weakref
-
 from factory_sim.config.robot import AgvConfig
 from factory_sim.floor import Floor
 from factory_sim.routing import Route, Router
 
 from .tables import build_tables
 from .walker import walk
-
-_TABLE_ROUTERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 class TableRouter(Router):
@@ -44,8 +40,4 @@ class TableRouter(Router):
 
 def table_router_for(floor: Floor, agv: AgvConfig, start: str) -> TableRouter:
     """The shared table router of a floor, robot type and start area (tables are immutable)."""
-    per_floor = _TABLE_ROUTERS.setdefault(floor, {})
-    router = per_floor.get((agv, start))
-    if router is None:
-        router = per_floor[agv, start] = TableRouter(floor, agv, start)
-    return router
+    return floor.derived(("table router", agv, start), lambda: TableRouter(floor, agv, start))
