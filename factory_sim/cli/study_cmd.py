@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 from factory_sim.study import ResultStore, load_study, run_study
-from factory_sim.study.execute import check_backend
+from factory_sim.study.execute import WorkerLost, check_backend
 from factory_sim.study.report import fleet_knees, summarise, table, write_csvs
 from factory_sim.study.store import STORE_NAME
 
 from .common import bounded_int, progress_bar, seed
+
+#: the signals that stop a study as Ctrl-C does
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 
 
 def add_parsers(sub) -> None:
@@ -63,18 +68,18 @@ def cmd_study(args) -> int:
             print(f"{study.name}: {len(study.runs)} {study.kind} runs, {stored} already stored "
                   f"in {args.output}")
         return 0
-    with ResultStore(args.output) as store:
+    with ResultStore(args.output) as store, _stopped_by_signals():
         bar = progress_bar(f"{study.name}")
         try:
             progress = run_study(study, store, workers=args.workers, dask=args.dask,
                                  progress=bar, notice=_note)
-        except KeyboardInterrupt:
-            done = len(store.finished_keys() & set(study.keys))
-            if bar is not None:
-                print(file=sys.stderr)   # end the progress bar's line
-            print(f"factory-sim: interrupted with {done} of {len(study.runs)} runs stored; "
-                  "run the same command again to finish", file=sys.stderr)
-            return 130
+        except KeyboardInterrupt as stop:
+            how = f"stopped by {stop}" if isinstance(stop, Stopped) else "interrupted"
+            _say_stored(store, study, bar, how)
+            return 128 + getattr(stop, "signum", signal.SIGINT)
+        except WorkerLost as err:
+            _say_stored(store, study, bar, f"error: {err}")
+            return 2
     if args.json:
         print(json.dumps({"study": study.name, "kind": study.kind, "runs": progress.total,
                           "stored_before": progress.already_stored, "ran": progress.ran,
@@ -84,6 +89,40 @@ def cmd_study(args) -> int:
     print(f"{study.name}: {progress.total} runs, {progress.already_stored} were stored, "
           f"ran {progress.ran}{failed}; results in {args.output}")
     return 0
+
+
+def _say_stored(store: ResultStore, study, bar, how: str) -> None:
+    """One line for a study that ended early: why, and how many of its runs are stored."""
+    done = len(store.finished_keys() & set(study.keys))
+    if bar is not None:
+        print(file=sys.stderr)   # end the progress bar's line
+    print(f"factory-sim: {how} with {done} of {len(study.runs)} runs stored; run the same "
+          "command again to finish", file=sys.stderr)
+
+
+class Stopped(KeyboardInterrupt):
+    """SIGTERM or SIGHUP: what service managers, batch schedulers and a closed terminal send."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextmanager
+def _stopped_by_signals():
+    """Stop on SIGTERM and SIGHUP as on Ctrl-C: workers ended, stored runs kept and counted.
+    A second such signal while stopping ends the process at once."""
+    def stop(signum, _frame):
+        for name in STOP_SIGNALS:
+            signal.signal(name, signal.SIG_DFL)
+        raise Stopped(signum)
+
+    before = {name: signal.signal(name, stop) for name in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for name, handler in before.items():
+            signal.signal(name, handler)
 
 
 def _note(text: str) -> None:

@@ -15,12 +15,14 @@ import sys
 import threading
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 
 from .runs import execute
 from .spec import Run, Study
 from .store import ResultStore
+from .workers import stop_workers, worker_start
 
 #: runs kept in flight per worker: enough to hide the hand-over, few enough to lose little
 IN_FLIGHT_PER_WORKER = 4
@@ -28,6 +30,10 @@ IN_FLIGHT_PER_WORKER = 4
 
 class StudyError(ValueError):
     """A study that cannot be run as asked (a missing extra, an unreachable cluster)."""
+
+
+class WorkerLost(StudyError):
+    """A local worker process died under a run; the runs stored before stay stored."""
 
 
 @dataclass(frozen=True)
@@ -109,28 +115,34 @@ def _distributed():
 
 def _run_local(kind: str, runs: list[Run], workers: int, finished) -> None:
     context = _context()
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        queue = iter(runs)
-        in_flight = {}
+    parent = None if context.get_start_method() == "forkserver" else os.getpid()
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                               initializer=worker_start, initargs=(parent,))
+    queue = iter(runs)
+    in_flight = {}
 
-        def top_up() -> None:
-            while len(in_flight) < workers * IN_FLIGHT_PER_WORKER:
-                run = next(queue, None)
-                if run is None:
-                    return
-                in_flight[pool.submit(execute, kind, run.inputs, run.seed)] = run
+    def top_up() -> None:
+        while len(in_flight) < workers * IN_FLIGHT_PER_WORKER:
+            run = next(queue, None)
+            if run is None:
+                return
+            in_flight[pool.submit(execute, kind, run.inputs, run.seed)] = run
 
+    try:
         top_up()
-        try:
-            while in_flight:
-                done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
-                for future in done:
-                    finished(in_flight.pop(future), future.result())
-                top_up()
-        except BaseException:
-            for future in in_flight:
-                future.cancel()
-            raise
+        while in_flight:
+            done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+            for future in done:
+                finished(in_flight.pop(future), future.result())
+            top_up()
+    except BrokenProcessPool:
+        stop_workers(pool)
+        raise WorkerLost("a worker process died (killed from outside, or out of memory); the "
+                         "runs it had were not stored") from None
+    except BaseException:
+        stop_workers(pool)
+        raise
+    pool.shutdown()
 
 
 def _context():

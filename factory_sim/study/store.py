@@ -5,7 +5,9 @@ a result is one committed row or nothing, whenever the process dies (SIGKILL inc
 the file is never left half-written, so resuming is "run what has no row". Write-ahead logging
 lets `factory-sim report` read while a study writes. Only the study's own process writes: workers
 return their outcomes and the main process stores them, one transaction each, so no two writers
-ever meet. A lock file keeps a second study out of the same folder while one runs.
+ever meet. A lock file keeps a second study out of the same folder while one runs; only the
+study's own process holds it (a forked worker lets go of it at once), so the folder is free the
+moment the study ends, however it ends.
 """
 
 from __future__ import annotations
@@ -33,6 +35,21 @@ CREATE TABLE IF NOT EXISTS runs (key TEXT PRIMARY KEY,
                                  metrics TEXT, error TEXT, wall_s REAL NOT NULL,
                                  finished_at TEXT NOT NULL);
 """
+
+
+#: the lock files this process holds, which a forked child closes (`_release_in_child`)
+_held_locks: set[int] = set()
+
+
+def _release_in_child() -> None:
+    """A forked child shares the parent's lock (flock belongs to the open file, which both
+    then hold): closing the child's copy leaves the lock with the parent alone."""
+    for fd in _held_locks:
+        os.close(fd)
+    _held_locks.clear()
+
+
+os.register_at_fork(after_in_child=_release_in_child)
 
 
 class StoreError(ValueError):
@@ -76,9 +93,10 @@ class ResultStore:
 
     def close(self) -> None:
         self.db.close()
-        if self._lock is not None:
+        if self._lock in _held_locks:   # not once a fork has closed it
+            _held_locks.discard(self._lock)
             os.close(self._lock)
-            self._lock = None
+        self._lock = None
 
     def __enter__(self) -> ResultStore:
         return self
@@ -89,7 +107,7 @@ class ResultStore:
     def lock(self) -> None:
         """Hold the folder for this study; the lock dies with the process, however it ends.
         Held already, it stays held."""
-        if self._lock is not None:
+        if self._lock in _held_locks:
             return
         fd = os.open(self.folder / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
         try:
@@ -98,6 +116,7 @@ class ResultStore:
             os.close(fd)
             raise StoreError(f"{self.folder}: another study is running here") from None
         self._lock = fd
+        _held_locks.add(fd)
 
     def meta(self) -> dict[str, Any]:
         return {k: json.loads(v) for k, v in self.db.execute("SELECT name, value FROM meta")}
