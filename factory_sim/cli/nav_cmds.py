@@ -8,7 +8,9 @@ from pathlib import Path
 
 from factory_sim.config.shipped import load_amr, load_scenario
 from factory_sim.missions import planner_bench, working_route
+from factory_sim.missions.explore import plan_unknown
 from factory_sim.missions.navigate import navigate
+from factory_sim.missions.patrol import load_lidar
 from factory_sim.planning import PLANNERS
 
 from .common import (
@@ -36,6 +38,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--odometry-feedback", action="store_true",
                    help="steer from the encoders' odometry instead of the true pose")
     p.add_argument("--no-drive", action="store_true", help="plan only")
+    p.add_argument("--unknown-map", action="store_true",
+                   help="drive on the map the LIDAR builds, replanning when the path ahead is "
+                   "blocked (the obstacles are unknown at the start)")
     add_common_options(p, "write a PNG of the map and paths")
     p.set_defaults(run=cmd_plan)
     r = sub.add_parser("route", help="drive a working route through waypoints",
@@ -72,6 +77,8 @@ def cmd_plan(args) -> int:
     if args.weight is not None and (args.planner == "rrtstar" or not 1 <= args.weight < 1e6):
         raise UsageError("--weight: needs astar or wastar and a finite weight >= 1")
     planner_bench.warm_up()
+    if args.unknown_map:
+        return _plan_unknown(args, scenario, source, amr, start, goal)
     result = navigate(scenario, amr, start=start, goal=goal, planner=args.planner,
                       seed=args.seed, options=None if args.weight is None else
                       {"weight": args.weight}, smooth=args.smooth, drive=not args.no_drive,
@@ -95,6 +102,38 @@ def cmd_plan(args) -> int:
         print(f"factory-sim: {source}: --goal: ({result.goal[0]:.2f}, {result.goal[1]:.2f}) "
               f"cannot be reached; went to the nearest reachable point ({near[0]:.2f}, "
               f"{near[1]:.2f})", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _plan_unknown(args, scenario, source, amr, start, goal) -> int:
+    """`plan --unknown-map`: the trip driven on the robot's own LIDAR map."""
+    for option, given in (("--no-drive", args.no_drive), ("--smooth", args.smooth)):
+        if given:
+            raise UsageError(f"{option}: not with --unknown-map (the robot drives each plan "
+                             "as it is made)")
+    result = plan_unknown(scenario, amr, load_lidar(), planner=args.planner, seed=args.seed,
+                          start=start, goal=goal, options=None if args.weight is None else
+                          {"weight": args.weight}, use_odometry=args.odometry_feedback,
+                          source=source)
+    d = {"scenario": scenario.name, "planner": args.planner, "seed": args.seed} | \
+        result.to_dict()
+    if args.json:
+        print(json.dumps(d))
+    else:
+        print(f"{args.planner} on {Path(source).name}, unknown map: "
+              f"{'reached the goal' if d['reached'] else 'did NOT reach the goal'}, "
+              f"{d['path_length_m']:.2f} m driven in {d['time_s']:.1f} s, {d['replans']} "
+              f"replans, {d['collisions']} collisions")
+    if args.plot:
+        from factory_sim.viz.plan_plot import plot_unknown_map
+        plot_unknown_map(scenario, args.planner, result, args.plot)
+    if not result.reached:
+        end = result.true_poses[-1]
+        why = ("is walled off on the map the robot built" if not result.found
+               else f"was not reached within {result.time_s:g} s")
+        print(f"factory-sim: {source}: --goal: ({result.goal[0]:.2f}, {result.goal[1]:.2f}) "
+              f"{why}; the robot stopped at ({end[0]:.2f}, {end[1]:.2f})", file=sys.stderr)
         return 1
     return 0
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from itertools import pairwise
 
 import numpy as np
 
@@ -21,13 +22,20 @@ from factory_sim.config.amr import AmrConfig
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.scenario import ScenarioConfig
 from factory_sim.planning import plan, sample_path
+from factory_sim.planning.smooth import visible
 from factory_sim.robot import DiffDrive, Encoders, Odometry, PointFollower
 from factory_sim.robot.lidar import Lidar, ScanMapper
-from factory_sim.world import GridFrame, scenario_space, structuring_element
+from factory_sim.world import GridFrame, scenario_grid, scenario_space, structuring_element
 from factory_sim.world.footprint import FootprintChecker
 from factory_sim.world.raycast import obstacle_segments, segments_of
 
-from .navigate import GOAL_REACHED_M, ROUTE_SPACING_M, robot_radius_m
+from .navigate import (
+    GOAL_REACHED_M,
+    ROUTE_SPACING_M,
+    planner_options,
+    robot_radius_m,
+    trip_ends,
+)
 
 Pose = tuple[float, float, float]
 
@@ -38,14 +46,19 @@ class ExploreResult:
 
     `true_poses` and `odometry_poses` have one row per 40 ms step plus the start. `paths` are
     the planned polylines in metres, one per plan, for plots. `replans` counts plans made
-    because the map blocked the path ahead (the first plan is not one). `grid` is the robot's
-    final dilated map on `frame`, `occupied` the cells it mapped as obstacles.
+    because the map blocked the path ahead (the first plan is not one). `found` says the last
+    plan led to the goal on the map (False: the robot made for the reachable point nearest to
+    it). `grid` is the robot's final dilated map on `frame`, `occupied` the cells it mapped as
+    obstacles.
     `start_in_contact` says the footprint already overlapped an obstacle at the start (the
     thesis starts sit 0.2 m from the floor's edge, inside the 0.22 m half-diagonal at 45
     degrees); that contact is not a collision, only contacts entered later are. `planning_time_s`
     is wall time, the one field that varies between identical runs.
     """
 
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    found: bool
     reached: bool
     time_s: float
     path_length_m: float
@@ -63,7 +76,8 @@ class ExploreResult:
 
     def to_dict(self) -> dict:
         """The scalar outcome, JSON-ready."""
-        return {"reached": self.reached, "time_s": round(self.time_s, 3),
+        return {"start": list(self.start), "goal": list(self.goal), "found": self.found,
+                "reached": self.reached, "time_s": round(self.time_s, 3),
                 "path_length_m": round(self.path_length_m, 4), "replans": self.replans,
                 "plans": len(self.paths), "collisions": self.collisions,
                 "start_in_contact": self.start_in_contact,
@@ -89,13 +103,23 @@ class _Route:
         self.found = found
 
     def blocked_ahead(self, grid: np.ndarray, target: int) -> bool:
-        """Whether a cell of the path from the robot's last passed route point on is blocked.
+        """Whether the path from the robot's last passed route point on sweeps a blocked cell.
 
-        Route point i (the follower's targets start at point 1) lies i * spacing along the path,
-        so the cells from `target * spacing` on are those the robot has not passed yet.
+        Route point i (the follower's targets start at point 1) lies i * spacing along the path;
+        the robot has passed the point at `target * spacing`. The path's cells alone are not
+        enough: an RRT* node can be a metre from the next, and a wall mapped between them would
+        never be seen. So the segment the robot is on and every later one are walked cell by
+        cell with the supercover test the planners' own edges pass (`visible`): on the dilated
+        map a free walk keeps the robot's footprint clear of all that is mapped, whatever the
+        planner.
         """
-        ahead = self.cells[self.along >= target * ROUTE_SPACING_M - 1e-9]
-        return bool(grid[ahead[:, 0], ahead[:, 1]].any())
+        passed = target * ROUTE_SPACING_M
+        j = int(np.searchsorted(self.along, passed, side="right")) - 1
+        walk = self.cells[min(j, len(self.cells) - 1):].tolist()
+        if len(walk) == 1:
+            return bool(grid[tuple(walk[0])])
+        flat = grid.ravel()
+        return not all(visible(flat, grid.shape[1], a, b) for a, b in pairwise(walk))
 
 
 def drive_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConfig, *,
@@ -191,6 +215,7 @@ def drive_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConf
     truth = np.array(true_poses)
     final_error = math.dist(pose[:2], goal_xy)
     return ExploreResult(
+        start=start_xy, goal=goal_xy, found=route.found,
         reached=final_error <= GOAL_REACHED_M,
         time_s=steps * dt,
         path_length_m=float(np.hypot(*np.diff(truth[:, :2], axis=0).T).sum()),
@@ -206,6 +231,24 @@ def drive_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConf
         start_in_contact=start_in_contact,
         planning_time_s=planning_time,
     )
+
+
+def plan_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConfig, *,
+                 planner: str = "astar", seed: int = 0, start=None, goal=None,
+                 options: dict | None = None, use_odometry: bool = False,
+                 source: str = "<scenario>") -> ExploreResult:
+    """The trip `navigate` plans on the known map, driven instead on the map the LIDAR builds
+    (the thesis' §6.4 runs; `factory-sim plan --unknown-map`).
+
+    The start and goal are checked as `navigate` checks them, on the true map: the robot must
+    fit there. The planner's options are `navigate`'s, and all noise comes from `seed`.
+    """
+    frame, _raw, grid = scenario_grid(scenario, robot_radius_m(amr))
+    start, goal = trip_ends(scenario, frame, grid, start, goal, source)
+    opts = planner_options(planner, frame, seed) | (options or {})
+    return drive_unknown(scenario, amr, lidar_cfg, start=start, goal=goal, planner=planner,
+                         rng=np.random.default_rng(seed), use_odometry=use_odometry,
+                         planner_options=opts)
 
 
 class MapNavigator:

@@ -88,14 +88,9 @@ def navigate(scenario: ScenarioConfig, amr: AmrConfig, *, start=None, goal=None,
     reports it, or with `odometry_feedback` from the encoders alone (odometry drift then shows
     as the robot leaving the path). Distance travelled is always the encoders' (§6.3).
     """
-    start = tuple(scenario.start if start is None else start)
-    goal = scenario.goal if goal is None else goal
-    if goal is None:
-        raise NavigationError(f"{source}: the scenario has no goal: give --goal X,Y")
-    goal = tuple(goal)
     frame, _raw, grid = scenario_grid(scenario, robot_radius_m(amr))
-    cells = {name: _free_cell(frame, grid, xy, name, source)
-             for name, xy in (("start", start), ("goal", goal))}
+    start, goal = trip_ends(scenario, frame, grid, start, goal, source)
+    cells = {name: frame.to_cell(*xy) for name, xy in (("start", start), ("goal", goal))}
     opts = planner_options(planner, frame, seed) | (options or {})
     t0 = time.perf_counter()
     result: PlanResult = plan(planner, grid, cells["start"], cells["goal"], nearest=nearest,
@@ -122,7 +117,21 @@ def navigate(scenario: ScenarioConfig, amr: AmrConfig, *, start=None, goal=None,
         frame=frame, grid=grid)
 
 
-def _free_cell(frame: GridFrame, grid: np.ndarray, xy, name: str, source: str):
+def trip_ends(scenario: ScenarioConfig, frame: GridFrame, grid: np.ndarray, start, goal,
+              source: str):
+    """The trip's start and goal (the scenario's own by default), both on the floor and free
+    on `grid`, the fully known dilated map; NavigationError names the one that is not."""
+    start = tuple(float(v) for v in (scenario.start if start is None else start))
+    goal = scenario.goal if goal is None else goal
+    if goal is None:
+        raise NavigationError(f"{source}: the scenario has no goal: give --goal X,Y")
+    goal = tuple(float(v) for v in goal)
+    for name, xy in (("start", start), ("goal", goal)):
+        _check_free(frame, grid, xy, name, source)
+    return start, goal
+
+
+def _check_free(frame: GridFrame, grid: np.ndarray, xy, name: str, source: str) -> None:
     cell = frame.to_cell(*xy)
     where = f"{name} ({xy[0]:.2f}, {xy[1]:.2f})"
     if not frame.contains(cell):
@@ -130,4 +139,3 @@ def _free_cell(frame: GridFrame, grid: np.ndarray, xy, name: str, source: str):
     if grid[cell]:
         raise NavigationError(f"{source}: --{name}: {where} is inside an obstacle or too close "
                               "to one for the robot")
-    return cell

@@ -13,6 +13,7 @@ from matplotlib.patches import Polygon
 from factory_sim.config.scenario import ScenarioConfig
 
 GRID_COLOURS = ListedColormap([(1, 1, 1, 0), (0.85, 0.85, 0.85, 1)])
+MAPPED_COLOURS = ListedColormap([(1, 1, 1, 0), (0.84, 0.15, 0.16, 0.8)])
 
 
 def draw_map(ax, scenario: ScenarioConfig, frame, grid, start=None, goal=None) -> None:
@@ -59,6 +60,32 @@ def plot_plan(scenario: ScenarioConfig, result, path: str | Path) -> None:
     if result.drive is not None:
         text += f"\ndriven {result.drive.distance_odometry_m:.2f} m in {result.drive.time_s:.1f} s"
     ax.set_title(f"{scenario.name}\n{text}", fontsize=9)
+    ax.plot([], [], "s", color=GRID_COLOURS(1), label="kept clear for the robot's size")
+    ax.legend(loc="best", fontsize=8)
+    fig.savefig(path)
+
+
+def plot_unknown_map(scenario: ScenarioConfig, planner: str, result, path: str | Path) -> None:
+    """A drive on the robot's own map: the map it built (the cells its LIDAR marked, grown by
+    its size), the true obstacles, every plan it made and the path it drove."""
+    fig = Figure(figsize=(7, 7), dpi=110)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    draw_map(ax, scenario, result.frame, result.grid, result.start, result.goal)
+    (x0, y0), res = result.frame.origin, result.frame.resolution_m
+    rows, cols = result.frame.shape
+    ax.imshow(result.occupied, origin="lower", cmap=MAPPED_COLOURS, interpolation="nearest",
+              extent=(x0, x0 + cols * res, y0, y0 + rows * res), zorder=2.5)
+    for k, points in enumerate(result.paths):
+        ax.plot(*np.asarray(points).T, "--", color="black", lw=0.6, alpha=0.35, zorder=3,
+                label="plans" if k == 0 else None)
+    poses = result.true_poses
+    ax.plot(poses[:, 0], poses[:, 1], color="#1f77b4", lw=1.6, zorder=4, label="driven")
+    ax.set_title(f"{scenario.name}\n{planner} on the LIDAR's map: "
+                 f"{'reached' if result.reached else 'did not reach'} the goal, "
+                 f"{result.path_length_m:.2f} m in {result.time_s:.1f} s, {result.replans} "
+                 f"replans, {result.collisions} collisions", fontsize=9)
+    ax.plot([], [], "s", color=MAPPED_COLOURS(1), label="mapped by the LIDAR")
     ax.plot([], [], "s", color=GRID_COLOURS(1), label="kept clear for the robot's size")
     ax.legend(loc="best", fontsize=8)
     fig.savefig(path)
