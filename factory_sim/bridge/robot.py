@@ -2,8 +2,9 @@
 wheel speeds in, one 40 ms step, pose, gas readings and scans out.
 
 It is the patrol's body without its mind: the wheels and encoders move the true pose, the gas
-array samples the plume there, the footprint checker counts collisions and the LIDAR sweeps on
-its own clock. Everything random comes from one seed, so the same commands give the same run.
+array samples the plume there, the LIDAR sweeps on its own clock, and walls, obstacles and the
+floor's fence stop the body as they would stop the real robot (each push is one collision).
+Everything random comes from one seed, so the same commands give the same run.
 """
 
 from __future__ import annotations
@@ -90,10 +91,11 @@ class SimulatedRobot:
         return self._body.filtered
 
     def step(self, v_left_mps: float, v_right_mps: float) -> None:
-        """One control period at these wheel speeds: move, check contact, sample the gas."""
+        """One control period at these wheel speeds: move until anything stops the body,
+        count the contact, sample the gas."""
         self.steps += 1
         self.applied = (v_left_mps, v_right_mps)
-        self.contact = self._body.advance(v_left_mps, v_right_mps, self.t_s)
+        self.contact = self._body.advance_solid(v_left_mps, v_right_mps, self.t_s)
 
     def scan(self) -> Scan | None:
         """The LIDAR sweep due at this step, or None (no LIDAR, or not yet time)."""

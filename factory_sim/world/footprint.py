@@ -14,6 +14,7 @@ import pymunk
 
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.scenario import ObstacleConfig
+from factory_sim.world.occupancy import TOUCH_M
 from factory_sim.world.space import add_obstacles
 
 Pose = tuple[float, float, float]
@@ -47,11 +48,29 @@ class FootprintChecker:
 
     def hits(self, pose: Pose) -> bool:
         """Whether the footprint at `pose` (x, y, heading rad) overlaps any obstacle."""
+        return bool(self._query(pose))
+
+    def overlaps(self, pose: Pose) -> dict[pymunk.Shape, float]:
+        """The obstacles the footprint at `pose` overlaps, each with how far (m) pymunk finds
+        the footprint reaching into it."""
+        return {info.shape: max((-p.distance for p in info.contact_point_set.points),
+                                default=0.0)
+                for info in self._query(pose)}
+
+    def pushes_into(self, before: Pose, after: Pose) -> bool:
+        """Whether moving from `before` to `after` pushes the body into an obstacle: one it was
+        clear of, or deeper into one it already overlapped, so that a robot placed against the
+        floor's fence may turn or back away from it but not go through it."""
+        was = self.overlaps(before)
+        return any(shape not in was or depth > was[shape] + TOUCH_M
+                   for shape, depth in self.overlaps(after).items())
+
+    def _query(self, pose: Pose):
         self._body.position = (float(pose[0]), float(pose[1]))
         self._body.angle = float(pose[2])
         # The body is not simulated, so the shape's cached bounding box follows it only here.
         self._shape.cache_bb()
-        return bool(self._space.shape_query(self._shape))
+        return self._space.shape_query(self._shape)
 
     def add_obstacles(self, obstacles: Iterable[ObstacleConfig], pose: Pose) -> None:
         """Obstacles that appear while the robot stands at `pose` (AGVs stopping): one that
@@ -66,9 +85,13 @@ class FootprintChecker:
         self._touching = self.hits(pose)
         return self._touching
 
-    def step(self, pose: Pose) -> bool:
-        """`hits(pose)`, counting a new collision when the robot was clear the step before."""
-        hit = self.hits(pose)
+    def step(self, pose: Pose, pressed: bool = False) -> bool:
+        """`hits(pose)`, counting a new collision when the robot was clear the step before.
+
+        `pressed` says an obstacle stopped the body short of `pose` this step: that is contact
+        too, although the body it left at `pose` is just clear.
+        """
+        hit = pressed or self.hits(pose)
         if hit and not self._touching:
             self.collisions += 1
         self._touching = hit
