@@ -17,15 +17,17 @@ import argparse
 import itertools
 import json
 import math
+import secrets
 import socket
 import struct
 import sys
 
 import numpy as np
 
-MAGIC, VERSION = b"FS", 1
+MAGIC, VERSION = b"FS", 2
 STATE, SCAN, WHEELS = 1, 2, 3
-HEADER = struct.Struct("<2sBBI")          # magic, version, type, sequence number
+HEADER = struct.Struct("<2sBBII")         # magic, version, type, session, sequence number
+SERIAL = 2 ** 32                          # sequence numbers wrap here
 STATE_BODY = struct.Struct("<6dIHH")      # t, x, y, theta, v_left, v_right, ack, flags, n_gas
 WHEELS_BODY = struct.Struct("<2dI")       # v_left, v_right, the STATE answered
 
@@ -48,7 +50,7 @@ def parse_state(data: bytes) -> dict | None:
     """The STATE in `data`, or None for anything else (a SCAN, or a malformed datagram)."""
     if len(data) < HEADER.size + STATE_BODY.size:
         return None
-    magic, version, kind, seq = HEADER.unpack_from(data)
+    magic, version, kind, session, seq = HEADER.unpack_from(data)
     if magic != MAGIC or version != VERSION or kind != STATE:
         return None
     t, x, y, theta, _vl, _vr, ack, flags, n_gas = STATE_BODY.unpack_from(data, HEADER.size)
@@ -59,13 +61,19 @@ def parse_state(data: bytes) -> dict | None:
     values = np.array([t, x, y, theta, *gas])
     if not np.isfinite(values).all():
         return None
-    return {"seq": seq, "t": t, "pose": (x, y, theta), "ack": ack, "flags": flags,
-            "gas": gas.tolist()}
+    return {"session": session, "seq": seq, "t": t, "pose": (x, y, theta), "ack": ack,
+            "flags": flags, "gas": gas.tolist()}
 
 
-def wheels(seq: int, reply_to: int, v_left: float, v_right: float) -> bytes:
-    """A WHEELS datagram answering the STATE numbered `reply_to`."""
-    return HEADER.pack(MAGIC, VERSION, WHEELS, seq) + WHEELS_BODY.pack(v_left, v_right, reply_to)
+def newer(seq: int, than: int) -> bool:
+    """Serial-number order (RFC 1982): `seq` is less than half the number space ahead."""
+    return 0 < (seq - than) % SERIAL < SERIAL // 2
+
+
+def wheels(session: int, seq: int, reply_to: int, v_left: float, v_right: float) -> bytes:
+    """A WHEELS datagram of our session answering the STATE numbered `reply_to`."""
+    return (HEADER.pack(MAGIC, VERSION, WHEELS, session, seq)
+            + WHEELS_BODY.pack(v_left, v_right, reply_to))
 
 
 def route_points(start, waypoints, spacing_m: float = SPACING_M) -> np.ndarray:
@@ -93,7 +101,9 @@ def steer(pose, target, last: bool) -> tuple[float, float]:
 def drive(sock: socket.socket, bridge: tuple[str, int], waypoints, timeout_s: float) -> dict:
     """Answer each STATE from `bridge` with a command until the last waypoint is reached."""
     sock.settimeout(timeout_s)
-    route, i, seq, last_seq, states, scans = None, 0, 0, 0, 0, 0
+    session = secrets.randbits(32)     # ours: a fresh one each run, so the robot takes us anew
+    route, i, seq, states, scans = None, 0, 0, 0, 0
+    robot_session = last_seq = None
     while True:
         try:
             data, sender = sock.recvfrom(65535)
@@ -105,21 +115,23 @@ def drive(sock: socket.socket, bridge: tuple[str, int], waypoints, timeout_s: fl
         if len(data) >= HEADER.size and data[3] == SCAN:
             scans += 1
         state = parse_state(data)
-        if state is None or state["seq"] <= last_seq:
+        if state is None:
             continue
-        last_seq, states = state["seq"], states + 1
+        if state["session"] == robot_session and not newer(state["seq"], last_seq):
+            continue            # a duplicate or overtaken STATE (a new session is a restart)
+        robot_session, last_seq, states = state["session"], state["seq"], states + 1
         pose = state["pose"]
-        if route is None:       # lay the route from where the robot is; number on from its ack
-            route, seq = route_points(pose[:2], waypoints), state["ack"]
+        if route is None:       # lay the route from where the robot is
+            route = route_points(pose[:2], waypoints)
         while i < len(route) - 1 and math.dist(pose[:2], route[i]) < REACHED_M:
             i += 1
         last = i == len(route) - 1
-        seq += 1
+        seq = (seq + 1) % SERIAL
         if last and math.dist(pose[:2], route[i]) < GOAL_M:
-            sock.sendto(wheels(seq, last_seq, 0.0, 0.0), bridge)
+            sock.sendto(wheels(session, seq, last_seq, 0.0, 0.0), bridge)
             return {"reached": True, "states": states, "scans": scans, "t_s": state["t"],
                     "final_pose": [round(v, 4) for v in pose]}
-        sock.sendto(wheels(seq, last_seq, *steer(pose, route[i], last)), bridge)
+        sock.sendto(wheels(session, seq, last_seq, *steer(pose, route[i], last)), bridge)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -2,3 +2,8 @@
 
 MAX_AGVS = 200          # beyond this a run takes minutes and no shipped floor has room
 MAX_HOURS = 168.0       # a week of shifts
+#: the working route's waypoints (browser session, UDP controller): more than anyone clicks
+MAX_ROUTE_WAYPOINTS = 200
+#: metres of spline a route may cost to lay (robot.route.worst_span_m: legs x longest leg);
+#: 5 km is ~60 MB and 0.1 s, and fits 200 waypoints anywhere on a 20 x 12 m floor
+MAX_ROUTE_SPAN_M = 5000.0

@@ -16,6 +16,7 @@ import pytest
 import factory_sim.cli as cli
 from factory_sim.bridge import (
     REASONS,
+    Bounds,
     Gate,
     Link,
     RemoteDriver,
@@ -48,6 +49,7 @@ WAYPOINTS = ((3.0, 1.2), (6.5, 1.3), (7.0, 3.0), (7.0, 5.5))
 ROUTE_TEXT = ";".join(f"{x},{y}" for x, y in WAYPOINTS)
 ANY = frozenset({STATE, SCAN, WHEELS})
 LOOPBACK = ("127.0.0.1", 0)
+FLOOR = ((0.0, 0.0), (20.0, 12.0))   # patrol_factory.yaml's
 WAIT_S = 30.0     # a hang guard only: every test ends on behaviour, never on this
 
 
@@ -66,8 +68,8 @@ def make_robot(scenario, amr, seed=0, scans=False):
                           seed=seed, scans=scans)
 
 
-def header(kind=WHEELS, seq=1, magic=MAGIC, version=VERSION):
-    return HEADER.pack(magic, version, kind, seq)
+def header(kind=WHEELS, seq=1, magic=MAGIC, version=VERSION, session=0):
+    return HEADER.pack(magic, version, kind, session, seq)
 
 
 def visited(trace, points, within_m):
@@ -90,12 +92,12 @@ def test_every_message_decodes_to_what_was_encoded():
 
 
 def test_a_full_scan_fits_one_ethernet_frame_and_pairs_with_its_state(scenario, amr):
-    """683 beams in millimetres make 1,400 bytes, under the 1,472 of one Ethernet frame."""
+    """683 beams in millimetres make 1,404 bytes, under the 1,472 of one Ethernet frame."""
     sent = []
     RobotPeer(make_robot(scenario, amr, scans=True), sent.append, peer=None,
               lockstep=True).publish()
     state, scan = (decode(d, ANY) for d in sent)
-    assert len(sent[0]) == 8 + 56 + 4 * 4 and len(sent[1]) == 1400
+    assert len(sent[0]) == HEADER.size + 56 + 4 * 4 and len(sent[1]) == 1404
     assert scan.t_s == state.t_s == 0.0 and len(scan.ranges_mm) == 683
     ranges = scan.ranges_m()
     returned = np.isfinite(ranges)
@@ -108,9 +110,9 @@ WHEELS_OK = header() + struct.pack("<2dI", 0.1, 0.2, 0)
 @pytest.mark.parametrize(("data", "reason"), [
     (b"", "truncated"),
     (b"FS\x01\x03", "truncated"),
-    (header(magic=b"SF") + WHEELS_OK[8:], "magic"),
-    (header(version=2) + WHEELS_OK[8:], "version"),
-    (header(kind=9) + WHEELS_OK[8:], "type"),
+    (header(magic=b"SF") + WHEELS_OK[12:], "magic"),
+    (header(version=1) + WHEELS_OK[12:], "version"),
+    (header(kind=9) + WHEELS_OK[12:], "type"),
     (encode(State(1, 0, 0, 0, 0, 0, 0, 0, 0, ())), "type"),
     (WHEELS_OK[:-1], "truncated"),
     (WHEELS_OK + b"\0", "oversized"),
@@ -141,16 +143,20 @@ def test_the_gate_keeps_to_the_peer_the_sequence_and_the_wheel_limit(amr):
     limit = wheel_limit_mps(amr)
     assert limit == pytest.approx(0.267 + 3.5 * 0.255 / 2)
     peer = ("127.0.0.1", 5006)
-    gate = Gate(frozenset({WHEELS}), peer, max_wheel_mps=limit)
+    gate = Gate(frozenset({WHEELS}), peer, bounds=Bounds(max_wheel_mps=limit))
     assert gate.admit(encode(Wheels(1, 0.1, 0.1)), ("127.0.0.1", 5007)) is None
-    assert gate.admit(encode(Wheels(0, 0.1, 0.1)), peer) is None             # 0 is never fresh
+    assert gate.admit(encode(Wheels(4, 0.1, 0.1)), peer) == Wheels(4, 0.1, 0.1)  # opens it
+    assert gate.admit(encode(Wheels(4, 0.1, 0.1)), peer) is None             # duplicated
     assert gate.admit(encode(Wheels(5, limit, -limit)), peer) == Wheels(5, limit, -limit)
     assert gate.admit(encode(Wheels(5, 0.1, 0.1)), peer) is None             # replayed number
     assert gate.admit(encode(Wheels(4, 0.1, 0.1)), peer) is None             # reordered
     assert gate.admit(encode(Wheels(6, limit * 1.001, 0.0)), peer) is None   # refused, not clipped
     assert gate.admit(encode(Wheels(7, 0.0, 0.0)), peer) == Wheels(7, 0.0, 0.0)
-    assert gate.counts() == {"received": 7, "accepted": 2, "dropped": {
-        **dict.fromkeys(REASONS, 0), "sender": 1, "stale": 3, "over_limit": 1}}
+    counts = gate.counts()
+    assert counts["drop_notes"]["over_limit"].startswith("WHEELS v_left_mps: ")
+    assert {**counts, "drop_notes": None} == {
+        "received": 8, "accepted": 3, "sessions": 1, "drop_notes": None, "dropped": {
+            **dict.fromkeys(REASONS, 0), "sender": 1, "stale": 3, "over_limit": 1}}
 
 
 # --- the robot's side in process ---------------------------------------------------------------
@@ -160,7 +166,7 @@ def test_lockstep_moves_one_step_per_command_and_the_same_seed_repeats_the_run(s
     for _ in range(2):
         sent = []
         peer = RobotPeer(make_robot(scenario, amr, seed=4), sent.append, peer=None,
-                         lockstep=True)
+                         lockstep=True, session=77)
         peer.publish()
         for seq in range(1, 51):
             assert not peer.receive(encode(Wheels(seq, 0.2, 0.25, seq + 1)))  # not sent yet
@@ -207,7 +213,7 @@ def fuzz_stream(rng, n_bad, limit):
     """`n_bad` bad datagrams for the robot, each with the reason it must be dropped for, and
     400 good commands spread among them; yields (data, reason or None). Good command k answers
     STATE k: the lockstep robot's, when it published its first STATE before any command."""
-    good_at = set(rng.choice(n_bad, 400, replace=False).tolist())
+    good_at = {0, *(rng.choice(n_bad - 1, 399, replace=False) + 1).tolist()}  # 0 opens it
     accepted, seq = [], 0
     state = encode(State(1, 0, 0, 0, 0, 0, 0, 0, 0, (1.0,) * 4))
     scan = encode(ScanMsg(1, 0, 0, 0.1, (0, 0), np.zeros(683, np.uint16)))
@@ -225,7 +231,7 @@ def fuzz_stream(rng, n_bad, limit):
         data = rng.bytes(int(rng.integers(0, 200)))
         if data[:1] == b"F":
             data = b"G" + data[1:]
-        return data, "truncated" if len(data) < 8 else "magic"
+        return data, "truncated" if len(data) < HEADER.size else "magic"
 
     def random_body():
         body = rng.bytes(20)
@@ -236,11 +242,11 @@ def fuzz_stream(rng, n_bad, limit):
 
     makers = [
         noise,
-        lambda: (fresh()[:int(rng.integers(0, 28))], "truncated"),
+        lambda: (fresh()[:int(rng.integers(0, HEADER.size + 20))], "truncated"),
         lambda: (fresh() + rng.bytes(int(rng.integers(1, 2000))), "oversized"),
-        lambda: (accepted[int(rng.integers(len(accepted)))] if accepted
-                 else encode(Wheels(0, 0, 0)), "stale"),
-        lambda: (header(version=int(rng.integers(2, 256))) + fresh()[8:], "version"),
+        lambda: (accepted[int(rng.integers(len(accepted)))], "stale"),
+        lambda: (header(version=int(rng.choice([0, 1, *range(3, 256)])))
+                 + fresh()[HEADER.size:], "version"),
         lambda: (fresh()[:3] + bytes([int(rng.choice([0, 4, 200]))]) + fresh()[4:], "type"),
         lambda: ((state, scan)[int(rng.integers(2))], "type"),
         lambda: (fresh(*rng.permutation([rng.choice([math.nan, math.inf, -math.inf]),
@@ -288,7 +294,10 @@ def test_fuzz_of_100000_bad_datagrams_never_moves_the_robot_and_counts_each_reas
         assert realtime.command is command
     assert fuzzed.gate.dropped == expected
     assert realtime.gate.dropped == {**expected, "late": 0}
-    assert sum(expected.values()) == 100_000 and all(expected[r] > 1000 for r in REASONS[1:])
+    # a WHEELS has no field bounded but by the wheel limit; sessions: tests/test_udp_sessions.py
+    unused = {"sender", "out_of_range", "old_session"}
+    assert sum(expected.values()) == 100_000
+    assert all(expected[r] > 1000 for r in REASONS if r not in unused)
     clean = RobotPeer(make_robot(scenario, amr, seed=9), lambda d: None, peer=None,
                       lockstep=True)
     clean.publish()
@@ -301,7 +310,7 @@ def test_fuzzed_robot_datagrams_never_make_the_controller_send(amr):
     """The reverse mode answers each good STATE with one command and anything else with none."""
     rng = np.random.default_rng(7)
     sent = []
-    driver = RemoteDriver(amr, WAYPOINTS, sent.append, peer=None)
+    driver = RemoteDriver(amr, WAYPOINTS, sent.append, peer=None, floor=FLOOR)
     good = [encode(State(s, 0.04 * s, 1.2, 1.2, 0, 0, 0, 0, 0, (0.0,) * 4))
             for s in range(1, 201)]
     bad = 0
@@ -311,7 +320,7 @@ def test_fuzzed_robot_datagrams_never_make_the_controller_send(amr):
             junk = (rng.bytes(int(rng.integers(0, 120))) if kind == 0
                     else data[:int(rng.integers(0, len(data)))] if kind == 1
                     else good[int(rng.integers(i))] if kind == 2 and i > 0
-                    else data[:16] + struct.pack("<d", math.nan) + data[24:])
+                    else data[:20] + struct.pack("<d", math.nan) + data[28:])   # x_m
             before = len(sent)
             driver.receive(junk)
             assert len(sent) == before
@@ -387,7 +396,7 @@ def test_socket_fuzz_moves_the_robot_only_on_good_commands_from_its_peer(scenari
             assert state.t_s == pytest.approx(good * 0.04)
             stranger.sendto(encode(Wheels(state.ack + 1, 0.3, 0.3, state.seq)), bridge.address)
             expected["sender"] += 1
-        client.sendto(header(seq=10**6) + bytes(65507 - 8), bridge.address)   # the largest
+        client.sendto(header(seq=10**6) + bytes(65507 - HEADER.size), bridge.address)  # largest
         expected["oversized"] += 1
         client.sendto(encode(Wheels(10**6, 0.0, 0.0, state.seq)), bridge.address)
         wait_state(client, 10**6)
@@ -422,7 +431,7 @@ def test_our_controller_drives_a_remote_robot_through_the_route(scenario, amr):
     sent_to_robot, sent_to_driver = [], []
     local = RobotPeer(make_robot(scenario, amr, seed=5, scans=True), sent_to_driver.append,
                       peer=None, lockstep=True)
-    local_driver = RemoteDriver(amr, WAYPOINTS, sent_to_robot.append, peer=None)
+    local_driver = RemoteDriver(amr, WAYPOINTS, sent_to_robot.append, peer=None, floor=FLOOR)
     local.publish()
     while not local_driver.reached:
         for data in sent_to_driver:
@@ -434,7 +443,7 @@ def test_our_controller_drives_a_remote_robot_through_the_route(scenario, amr):
     with RobotThread(scenario, amr, seed=5, scans=True) as bridge:
         link = Link(open_socket(LOOPBACK), bridge.address)
         bridge.serve(link.address)
-        driver = RemoteDriver(amr, WAYPOINTS, link.send, peer=bridge.address)
+        driver = RemoteDriver(amr, WAYPOINTS, link.send, peer=bridge.address, floor=FLOOR)
         done = serve_controller(driver, link, max_time_s=200.0)
         link.close()
     assert done.reached and done.scans > 0 and sum(done.dropped.values()) == 0

@@ -5,8 +5,13 @@ the STATE datagrams it sends.
 On the first STATE the route is laid as the app did it: a spline from the robot's position
 through the waypoints, sampled every 0.20 m. Every STATE then gets one WHEELS reply, so the
 driver keeps pace with a real-time robot and drives a lockstep one step by step. Its commands
-number on from the `ack` of the first STATE, so it can take over a robot another controller
-drove before.
+are a session of their own (a fresh random id), so it can take over a robot another
+controller, or an earlier run of this one, drove before.
+
+The route is checked when the driver is made (waypoints on the floor, at most
+`limits.MAX_ROUTE_WAYPOINTS`, a spline cost within `limits.MAX_ROUTE_SPAN_M` from anywhere on
+the floor), and the gate admits only STATEs on the floor, so what a robot reports can never
+make laying the route allocate more than that budget.
 """
 
 from __future__ import annotations
@@ -19,13 +24,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from factory_sim.config.amr import AmrConfig
+from factory_sim.limits import MAX_ROUTE_SPAN_M, MAX_ROUTE_WAYPOINTS
 from factory_sim.missions.working_route import SPACING_M
 from factory_sim.robot import PointFollower, spline_route
+from factory_sim.robot.route import worst_span_m
 
-from .gate import Gate
+from .gate import Bounds, Gate
 from .link import Link
 from .peer import POLL_S
-from .protocol import SCAN, STATE, ScanMsg, State, Wheels, encode
+from .protocol import SCAN, SERIAL, STATE, ScanMsg, State, Wheels, encode, new_session, next_seq
+from .robot import wheel_limit_mps
+
+Floor = tuple[tuple[float, float], tuple[float, float]]
 
 
 @dataclass(frozen=True)
@@ -46,6 +56,8 @@ class RemoteDriveResult:
     sent: int
     route: np.ndarray = field(repr=False)
     trace: np.ndarray = field(repr=False)
+    sessions: int = 0
+    drop_notes: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The scalar outcome, JSON-ready."""
@@ -54,26 +66,54 @@ class RemoteDriveResult:
                 "scans": self.scans, "sim_time_s": round(self.sim_time_s, 3),
                 "final_pose": pose, "route_points": len(self.route),
                 "received": self.received, "accepted": self.accepted,
-                "dropped": dict(self.dropped), "sent": self.sent}
+                "sessions": self.sessions, "dropped": dict(self.dropped),
+                "drop_notes": dict(self.drop_notes), "sent": self.sent}
+
+
+def check_route(floor: Floor, waypoints: Sequence[Sequence[float]]) -> list[tuple[float, float]]:
+    """The waypoints as floats if the route can be laid from anywhere on `floor`; a ValueError
+    in one line naming the waypoint or the limit otherwise."""
+    if not waypoints:
+        raise ValueError("the working route needs at least one waypoint")
+    if len(waypoints) > MAX_ROUTE_WAYPOINTS:
+        raise ValueError(f"the route has {len(waypoints)} waypoints; at most {MAX_ROUTE_WAYPOINTS} "
+                         "(limits.MAX_ROUTE_WAYPOINTS)")
+    (x0, y0), (x1, y1) = floor
+    points = [(float(x), float(y)) for x, y in waypoints]
+    for i, (x, y) in enumerate(points, 1):
+        if not (x0 <= x <= x1 and y0 <= y <= y1):
+            raise ValueError(f"waypoint {i} ({x:g}, {y:g}) is off the floor "
+                             f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}] m")
+    span = worst_span_m(floor, points)
+    if span > MAX_ROUTE_SPAN_M:
+        raise ValueError(f"laying the route costs {span:.0f} m of spline (legs x longest leg); "
+                         f"at most {MAX_ROUTE_SPAN_M:g} m (limits.MAX_ROUTE_SPAN_M)")
+    return points
 
 
 class RemoteDriver:
     """The controller's side of the link without the socket: STATE and SCAN in through
-    `receive`, WHEELS out through `send`."""
+    `receive`, WHEELS out through `send`.
+
+    `floor` ((x0, y0), (x1, y1)) is where the robot drives: a STATE off it is dropped. The
+    commands carry `session` (a fresh random one by default) and are numbered from
+    `first_seq` on, wrapping at 2**32."""
 
     def __init__(self, amr: AmrConfig, waypoints: Sequence[Sequence[float]],
-                 send: Callable[[bytes], None], *, peer: tuple[str, int] | None) -> None:
-        if not waypoints:
-            raise ValueError("waypoints: the working route needs at least one")
-        self.waypoints = [(float(x), float(y)) for x, y in waypoints]
-        self.gate = Gate(frozenset({STATE, SCAN}), peer)
+                 send: Callable[[bytes], None], *, peer: tuple[str, int] | None, floor: Floor,
+                 session: int | None = None, first_seq: int = 1) -> None:
+        self.waypoints = check_route(floor, waypoints)
+        self.gate = Gate(frozenset({STATE, SCAN}), peer,
+                         bounds=Bounds(floor=floor, max_wheel_mps=wheel_limit_mps(amr)))
         self.follower = PointFollower(amr)
         self.route = np.empty((0, 2))
         self.reached = False
         self.scans = 0
         self.sent = 0
+        self.session = new_session() if session is None else session
         self._send = send
-        self._seq: int | None = None
+        self._seq = (first_seq - 1) % SERIAL
+        self._laid = False
         self._targets: list[tuple[float, float]] = []
         self._rows: list[list[float]] = []
 
@@ -85,13 +125,14 @@ class RemoteDriver:
         if not isinstance(msg, State):
             return msg is not None
         self._rows.append([msg.t_s, *msg.pose])
-        if self._seq is None:
-            self._seq = msg.ack
+        if not self._laid:
+            self._laid = True
             self.route = spline_route(msg.pose[:2], self.waypoints, SPACING_M)
             self._targets = [tuple(p) for p in self.route[1:]] or [tuple(self.route[0])]
         cmd = self.follower.command(msg.pose, self._targets)
-        self._seq += 1
-        self._send(encode(Wheels(self._seq, cmd.v_left_mps, cmd.v_right_mps, msg.seq)))
+        self._seq = next_seq(self._seq)
+        self._send(encode(Wheels(self._seq, cmd.v_left_mps, cmd.v_right_mps, msg.seq,
+                                 self.session)))
         self.sent += 1
         self.reached = cmd.done
         return True
@@ -108,7 +149,8 @@ class RemoteDriver:
             sim_time_s=self.t_s,
             final_pose=tuple(trace[-1, 1:]) if len(trace) else None,
             received=self.gate.received, accepted=self.gate.accepted,
-            dropped=dict(self.gate.dropped), sent=self.sent, route=self.route, trace=trace)
+            dropped=dict(self.gate.dropped), sent=self.sent, route=self.route, trace=trace,
+            sessions=self.gate.sessions, drop_notes=dict(self.gate.notes))
 
 
 def serve_controller(driver: RemoteDriver, link: Link, *, max_time_s: float | None = None,

@@ -24,9 +24,19 @@ import numpy as np
 
 from factory_sim.robot import Pose
 
-from .gate import Gate
+from .gate import Bounds, Gate
 from .link import Link
-from .protocol import FLAG_CONTACT, FLAG_WATCHDOG, WHEELS, State, Wheels, encode
+from .protocol import (
+    FLAG_CONTACT,
+    FLAG_WATCHDOG,
+    SERIAL,
+    WHEELS,
+    State,
+    Wheels,
+    encode,
+    new_session,
+    next_seq,
+)
 from .robot import SimulatedRobot, scan_message
 
 #: a command lasts this long in real time: five 40 ms steps, so four lost datagrams in a row
@@ -57,6 +67,8 @@ class BridgeResult:
     dropped: dict
     sent: int
     trace: np.ndarray = field(repr=False)
+    sessions: int = 0
+    drop_notes: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The scalar outcome, JSON-ready."""
@@ -65,20 +77,27 @@ class BridgeResult:
                 "final_pose": [round(v, 4) for v in self.final_pose],
                 "path_length_m": round(self.path_length_m, 4), "collisions": self.collisions,
                 "watchdog_stops": self.watchdog_stops, "received": self.received,
-                "accepted": self.accepted, "dropped": dict(self.dropped), "sent": self.sent}
+                "accepted": self.accepted, "sessions": self.sessions,
+                "dropped": dict(self.dropped), "drop_notes": dict(self.drop_notes),
+                "sent": self.sent}
 
 
 class RobotPeer:
     """The robot's side of the link without the socket: datagrams in through `receive`,
-    datagrams out through `send`, real-time steps through `tick`."""
+    datagrams out through `send`, real-time steps through `tick`.
+
+    Its datagrams carry `session` (a fresh random one by default) and are numbered from
+    `first_seq` on, wrapping at 2**32."""
 
     def __init__(self, robot: SimulatedRobot, send: Callable[[bytes], None], *,
                  peer: tuple[str, int] | None, lockstep: bool,
-                 watchdog_s: float = WATCHDOG_S) -> None:
+                 watchdog_s: float = WATCHDOG_S, session: int | None = None,
+                 first_seq: int = 1) -> None:
         if not watchdog_s > 0:
             raise ValueError(f"watchdog_s must be > 0, got {watchdog_s}")
         self.robot = robot
-        self.gate = Gate(frozenset({WHEELS}), peer, max_wheel_mps=robot.max_wheel_mps)
+        self.gate = Gate(frozenset({WHEELS}), peer,
+                         bounds=Bounds(max_wheel_mps=robot.max_wheel_mps))
         self.lockstep = lockstep
         self.watchdog_steps = max(1, round(watchdog_s / robot.dt))
         self.command: Wheels | None = None
@@ -86,7 +105,8 @@ class RobotPeer:
         self.watchdog_stops = 0
         self.sent = 0
         self._send = send
-        self._seq = 0
+        self.session = new_session() if session is None else session
+        self._seq = (first_seq - 1) % SERIAL
         self._published_step = -1
         self._command_step = 0
         self._rows = [[0.0, *robot.pose]]
@@ -125,11 +145,11 @@ class RobotPeer:
             first = seq if r.steps != self._published_step else self.gate.reply_window[0]
             self.gate.reply_window = (first, seq)
             self._published_step = r.steps
-        self._emit(State(seq, r.t_s, *r.pose, *r.applied, self.gate.last_seq, flags,
-                         tuple(float(v) for v in r.gas_pct)))
+        self._emit(State(seq, r.t_s, *r.pose, *r.applied, self.gate.ack, flags,
+                         tuple(float(v) for v in r.gas_pct), self.session))
         scan = r.scan()
         if scan is not None:
-            self._emit(scan_message(self._next_seq(), scan))
+            self._emit(scan_message(self._next_seq(), scan)._replace(session=self.session))
 
     def result(self) -> BridgeResult:
         trace = np.array(self._rows, dtype=float)
@@ -140,14 +160,15 @@ class RobotPeer:
             path_length_m=float(np.hypot(*np.diff(trace[:, 1:3], axis=0).T).sum()),
             collisions=r.collisions, watchdog_stops=self.watchdog_stops,
             received=self.gate.received, accepted=self.gate.accepted,
-            dropped=dict(self.gate.dropped), sent=self.sent, trace=trace)
+            dropped=dict(self.gate.dropped), sent=self.sent, trace=trace,
+            sessions=self.gate.sessions, drop_notes=dict(self.gate.notes))
 
     def _step(self, v_left_mps: float, v_right_mps: float) -> None:
         self.robot.step(v_left_mps, v_right_mps)
         self._rows.append([self.robot.t_s, *self.robot.pose])
 
     def _next_seq(self) -> int:
-        self._seq += 1
+        self._seq = next_seq(self._seq)
         return self._seq
 
     def _emit(self, msg) -> None:

@@ -14,6 +14,7 @@ from factory_sim.bridge import (
     RemoteDriver,
     RobotPeer,
     SimulatedRobot,
+    check_route,
     open_socket,
     parse_address,
     require_loopback,
@@ -123,6 +124,11 @@ def cmd_udp(args) -> int:
             waypoints = scenario.route if args.route is None else parse_route(args.route)
             if not waypoints:
                 raise UsageError(f"{source}: the layout has no route; give one (--route)")
+            floor = (scenario.bounds_min, scenario.bounds_max)
+            try:
+                check_route(floor, waypoints)
+            except ValueError as err:
+                raise UsageError(f"{'--route' if args.route else source}: {err}") from None
         link = Link(open_socket(listen, allow_remote=args.allow_remote), peer)
     except BridgeError as err:
         raise UsageError(str(err)) from None
@@ -138,7 +144,7 @@ def cmd_udp(args) -> int:
             result = serve_robot(bridge, link, realtime_factor=args.realtime_factor or 1.0,
                                  max_time_s=args.max_time)
         else:
-            driver = RemoteDriver(amr, waypoints, link.send, peer=peer)
+            driver = RemoteDriver(amr, waypoints, link.send, peer=peer, floor=floor)
             result = serve_controller(driver, link, max_time_s=args.max_time)
     finally:
         link.close()
@@ -157,9 +163,12 @@ def _check_range(value: float | None, option: str, high: float) -> None:
 
 
 def _summary(d: dict) -> str:
-    dropped = ", ".join(f"{n} {reason}" for reason, n in d["dropped"].items() if n) or "none"
-    link = (f"datagrams: {d['received']} received, {d['accepted']} accepted, "
-            f"{d['sent']} sent; dropped: {dropped}")
+    notes = d["drop_notes"]
+    dropped = ", ".join(f"{n} {reason}" + (f" (first: {notes[reason]})" if reason in notes
+                                           else "")
+                        for reason, n in d["dropped"].items() if n) or "none"
+    link = (f"datagrams: {d['received']} received, {d['accepted']} accepted in "
+            f"{d['sessions']} peer sessions, {d['sent']} sent; dropped: {dropped}")
     if d["mode"] == "robot":
         return (f"robot: {d['steps']} steps ({d['sim_time_s']:.2f} s simulated, "
                 f"{d['clock']}), drove {d['path_length_m']:.2f} m, {d['collisions']} "

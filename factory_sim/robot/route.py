@@ -11,6 +11,7 @@ cubic spline (scipy) on a chord-length parameter, which is smoother but can swin
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Literal
 
@@ -41,6 +42,19 @@ def spline_route(start_xy: Sequence[float], waypoints: Sequence[Sequence[float]]
     step = spacing_m / _DENSE_PER_SPACING
     dense = _catmull_rom(controls, step) if method == "catmull_rom" else _cubic(controls, step)
     return _resample(dense, spacing_m)
+
+
+def worst_span_m(floor: tuple[Sequence[float], Sequence[float]],
+                 waypoints: Sequence[Sequence[float]], closed: bool = False) -> float:
+    """What `spline_route` evaluates for a route from anywhere on `floor` ((x0, y0), (x1, y1))
+    through `waypoints` (and back to the start when `closed`), in metres of spline: it samples
+    every leg as finely as its longest, so legs x the longest leg, the legs to and from the
+    start counted at the floor's diagonal. Memory and time grow with it (about 12 kB a metre)."""
+    p = np.asarray(waypoints, float).reshape(-1, 2)
+    (x0, y0), (x1, y1) = floor
+    longest = max(float(np.linalg.norm(np.diff(p, axis=0), axis=1).max(initial=0.0)),
+                  math.hypot(x1 - x0, y1 - y0))
+    return (len(p) + int(closed)) * longest
 
 
 def _catmull_rom(p: np.ndarray, step: float) -> np.ndarray:
