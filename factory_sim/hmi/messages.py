@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from factory_sim.limits import MAX_FIELD_CELLS
 from factory_sim.robot.lidar import hits_world
 
 from .camera import COLUMNS, FOV_DEG, forward_view
@@ -19,6 +20,7 @@ from .protocol import SPEED_RANGE, VERSION
 from .session import PatrolSession
 
 #: the gas field's cell for display: coarse enough to send in one message, fine for a heat map
+#: (coarser where the floor would need more than `limits.MAX_FIELD_CELLS`)
 FIELD_STEP_M = 0.1
 
 
@@ -52,11 +54,15 @@ def hello(session: PatrolSession, competition: dict) -> dict:
 
 
 def route(session: PatrolSession) -> dict:
+    """The session's route as `route_message` says it."""
+    return route_message(session.waypoints, session.route, session.loop, session.route_clear)
+
+
+def route_message(waypoints, route_xy, loop: bool, clear: bool) -> dict:
     """The waypoints, the route as the follower will drive it (the sampled spline), and whether
     the robot's body keeps clear of the obstacles along it."""
-    return {"type": "route", "waypoints": _points(session.waypoints),
-            "route": _points(session.route), "loop": session.loop,
-            "clear": session.route_clear}
+    return {"type": "route", "waypoints": _points(waypoints), "route": _points(route_xy),
+            "loop": loop, "clear": clear}
 
 
 def grid(session: PatrolSession) -> dict:
@@ -69,7 +75,9 @@ def grid(session: PatrolSession) -> dict:
 
 def gas_field(session: PatrolSession) -> dict:
     """The true concentration over the floor, one byte per cell (0-100 scaled to 0-255)."""
-    values, shape = session.field(FIELD_STEP_M)
+    (x0, y0), (x1, y1) = session.scenario.bounds_min, session.scenario.bounds_max
+    step = max(FIELD_STEP_M, math.sqrt((x1 - x0) * (y1 - y0) / MAX_FIELD_CELLS))
+    values, shape = session.field(step)
     data = np.clip(np.rint(values * 2.55), 0, 255).astype(np.uint8)
     return {"type": "field", "shape": list(shape), "active": session.leak is not None,
             "data": base64.b64encode(data.tobytes()).decode()}

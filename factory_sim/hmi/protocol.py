@@ -109,9 +109,18 @@ def _value(kind: str, name: str, spec: Field, value):
         raise ProtocolError(f"{where}: must be a number")
     if spec.kind == "int" and not isinstance(value, int):
         raise ProtocolError(f"{where}: must be a whole number")
-    if not math.isfinite(value) or not spec.low <= value <= spec.high:
-        raise ProtocolError(f"{where}: {value!r} is outside [{spec.low:g}, {spec.high:g}]")
-    return value
+    # compared before any conversion: a 400-digit integer is beyond every bound, not a float
+    if not (spec.low <= value <= spec.high) or (isinstance(value, float)
+                                                 and not math.isfinite(value)):
+        raise ProtocolError(f"{where}: {_shown(value)} is outside "
+                            f"[{spec.low:g}, {spec.high:g}]")
+    return value if spec.kind == "int" else float(value)
+
+
+def _shown(value: int | float) -> str:
+    """A number as the error reply quotes it: a huge integer by its size, not its digits."""
+    text = repr(value)
+    return text if len(text) <= 24 else f"an integer of {len(text.lstrip('-'))} digits"
 
 
 def _no_constant(name: str):

@@ -1,12 +1,15 @@
 """The control application's server: one session stepped in real time, streamed to browsers.
 
-One asyncio loop does everything, so the session is never touched by two things at once: a
-clock task steps the session by the simulated time the real-time factor asks for and sends every
-browser a state frame 25 times a second (at once after an operator's action, so a key press
-shows within a tick); each browser's messages are validated and applied between ticks. A
-competition round runs in a worker thread: it shares nothing with the session. Errors in a
-message or an action are answered to that browser; an error inside the simulation stops its
-clock until a restart and is reported, and the server carries on.
+One asyncio loop owns the session, so it is never changed by two things at once: a clock task
+steps the session by the simulated time the real-time factor asks for and sends every browser a
+state frame 25 times a second (at once after an operator's action, so a key press shows within
+a tick); each browser's messages are validated and applied between ticks. Work that grows with
+what a browser asks runs in worker threads on copies or on parts the steps never touch, so no
+browser can stall the frames or the handshakes of the others: laying the route (`routes`, one
+at a time, edits coalesced), the gas field (one request in flight per browser, as each
+browser's messages are handled in turn) and competition rounds. Errors in a message or an
+action are answered to that browser; an error inside the simulation stops its clock until a
+restart and is reported, and the server carries on.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from factory_sim.missions.navigate import NavigationError
 from . import messages
 from .competition_view import choices, round_frames
 from .protocol import ProtocolError, parse
+from .routes import RouteLayer
 from .session import PatrolSession
 from .webpage import Gate, load_static
 
@@ -56,7 +60,8 @@ class ControlServer:
     def __init__(self, make_session: Callable[[], PatrolSession], *, speed: float = 1.0,
                  seed: int = 0) -> None:
         self.make_session = make_session
-        self.session = make_session()
+        self.session = self._adopt(make_session())
+        self.routes = RouteLayer(lambda: self.session, self._route_laid)
         self.speed, self.seed = float(speed), seed
         self.paused = self.failed = False
         self.clients: set[ServerConnection] = set()
@@ -67,6 +72,17 @@ class ControlServer:
         self._last_drive = 0.0
         self._prompt = False
         self._competition = choices()
+
+    def _adopt(self, session: PatrolSession) -> PatrolSession:
+        """A session whose routes the server lays off the loop; its route as a message."""
+        session.defer_routes = True
+        self._route_text = json.dumps(messages.route(session), separators=(",", ":"))
+        return session
+
+    def _route_laid(self, text: str) -> None:
+        self._route_text = text
+        self._broadcast_text(text)
+        self._prompt = True
 
     async def run(self, host: str, port: int, *, loopback: bool,
                   ready: Callable[[str, int], None]) -> None:
@@ -130,7 +146,10 @@ class ControlServer:
             self._broadcast(messages.grid(s))
 
     def _broadcast(self, message: dict) -> None:
-        broadcast(self.clients, json.dumps(message, separators=(",", ":")))
+        self._broadcast_text(json.dumps(message, separators=(",", ":")))
+
+    def _broadcast_text(self, text: str) -> None:
+        broadcast(self.clients, text)
 
     # -- the browsers --------------------------------------------------------------------
     async def _connected(self, ws: ServerConnection) -> None:
@@ -139,9 +158,9 @@ class ControlServer:
             s = self.session
             trail = messages.state(s, path=list(self._trail), scan=None, paused=self.paused,
                                    speed=self.speed)
-            for message in (messages.hello(s, self._competition), messages.route(s),
-                            messages.grid(s), trail):
-                await ws.send(json.dumps(message))
+            for text in (json.dumps(messages.hello(s, self._competition)), self._route_text,
+                         json.dumps(messages.grid(s)), json.dumps(trail)):
+                await ws.send(text)
             async for data in ws:
                 reply = await self._handle(data)
                 if reply is not None:
@@ -162,7 +181,10 @@ class ControlServer:
             if kind == "competition":
                 return await self._competition_round(msg)
             if kind == "field":
-                return messages.gas_field(self.session)
+                return await asyncio.to_thread(messages.gas_field, self.session)
+            if kind == "start":
+                await self._start(msg["loop"])
+                return None
             self._apply(kind, msg)
         except (NavigationError, RoundError) as err:
             return {"type": "error", "about": kind, "message": str(err)}
@@ -184,16 +206,25 @@ class ControlServer:
         elif kind == "speed":
             self.speed = float(msg["factor"])
         elif kind == "restart":
-            self.session = self.make_session()
+            self.session = self._adopt(self.make_session())
             self.failed = False
             self._path, self._sent_scan, self._sent_map = [], None, None
             self._trail.clear()
-            for message in (messages.hello(self.session, self._competition),
-                            messages.route(self.session), messages.grid(self.session)):
-                self._broadcast(message)
+            self._broadcast(messages.hello(self.session, self._competition))
+            self._broadcast_text(self._route_text)
+            self._broadcast(messages.grid(self.session))
         else:
             self._operate(kind, msg)
-            self._broadcast(messages.route(self.session))
+            if not self.session.route_current:
+                self.routes.request()
+
+    async def _start(self, loop: bool) -> None:
+        """Lay the route from where the robot stands, then drive it."""
+        self.session.set_loop(loop)
+        self.routes.request()
+        await self.routes.settled()
+        self.session.start()
+        self._prompt = True
 
     def _operate(self, kind: str, msg: dict) -> None:
         s = self.session
@@ -203,9 +234,6 @@ class ControlServer:
             s.remove_nearest((msg["x"], msg["y"]))
         elif kind == "reset":
             s.reset()
-        elif kind == "start":
-            s.set_loop(msg["loop"])
-            s.start()
         elif kind == "stop":
             s.stop()
         elif kind == "leak":

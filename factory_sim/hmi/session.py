@@ -7,12 +7,19 @@ checker, the LIDAR mapping of `MapNavigator`, the gas array, and the search (`Se
 starts when the operator says; crossing the threshold on the route starts the search. In
 teleoperation the operator's twist drives the wheels instead, and a step that would push the
 body into an obstacle is not taken (the operator sees the stop), while sensing and mapping go on.
+
+Laying the route is the one operator action whose work grows with what is asked (up to
+`limits.MAX_ROUTE_WAYPOINTS` waypoints and `limits.MAX_ROUTE_SPAN_M` of spline), so a caller
+serving several operators may lay it elsewhere: with `defer_routes` set, an edit only numbers
+a new route version; `route_request` snapshots what to lay, `lay_route` lays it touching
+nothing the steps use, and `install_route` puts it in place unless a newer edit came since.
 """
 
 from __future__ import annotations
 
 import math
 from collections import deque
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,6 +27,7 @@ from factory_sim.config.amr import AmrConfig
 from factory_sim.config.gas import GasArrayConfig, PlumeConfig
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.scenario import ScenarioConfig
+from factory_sim.limits import MAX_ROUTE_SPAN_M, MAX_ROUTE_WAYPOINTS
 from factory_sim.missions.explore import MapNavigator
 from factory_sim.missions.navigate import NavigationError
 from factory_sim.missions.patrol import (
@@ -35,11 +43,21 @@ from factory_sim.missions.working_route import SPACING_M
 from factory_sim.robot import PointFollower, spline_route
 from factory_sim.robot.body import AmrBody
 from factory_sim.robot.lidar import Lidar, Scan
+from factory_sim.robot.route import worst_span_m
 from factory_sim.search import make_strategy
+from factory_sim.world.footprint import FootprintChecker
 from factory_sim.world.plume import Leak, field_at, make_plume
+from factory_sim.world.space import scenario_space
 
-#: more waypoints than anyone clicks; bounds the work a route rebuild can be asked for
-MAX_WAYPOINTS = 200
+
+class RouteRequest(NamedTuple):
+    """What laying a route needs, copied when it is asked for: the edit it reflects
+    (`version`), where the robot stands, the waypoints, and whether the route loops."""
+
+    version: int
+    here: tuple[float, float]
+    waypoints: tuple[tuple[float, float], ...]
+    loop: bool
 
 
 class SeenLidar(Lidar):
@@ -99,6 +117,10 @@ class PatrolSession:
         self.waypoints: list[tuple[float, float]] = []
         self.loop = True
         self.route = np.empty((0, 2))
+        self.route_clear = True
+        self.route_version = self._laid_version = 0
+        self.defer_routes = False
+        self._route_checker = FootprintChecker(scenario_space(scenario), amr)
         self.twist = (0.0, 0.0)
         self.blocked = False
         self._targets: list[tuple[float, float]] = []
@@ -121,9 +143,11 @@ class PatrolSession:
 
     # -- the working route --------------------------------------------------------------
     def add_waypoint(self, xy) -> None:
-        """Append a waypoint on the floor and outside every obstacle; the route is rebuilt."""
-        if len(self.waypoints) >= MAX_WAYPOINTS:
-            raise NavigationError(f"a route has at most {MAX_WAYPOINTS} waypoints")
+        """Append a waypoint on the floor and outside every obstacle, within the route's
+        budget; the route is rebuilt."""
+        if len(self.waypoints) >= MAX_ROUTE_WAYPOINTS:
+            raise NavigationError(f"a route has at most {MAX_ROUTE_WAYPOINTS} waypoints "
+                                  "(limits.MAX_ROUTE_WAYPOINTS)")
         x, y = float(xy[0]), float(xy[1])
         (x0, y0), (x1, y1) = self.scenario.bounds_min, self.scenario.bounds_max
         if not (x0 < x < x1 and y0 < y < y1):
@@ -132,6 +156,7 @@ class PatrolSession:
         if inside:
             raise NavigationError(f"waypoint ({x:.2f}, {y:.2f}) is inside obstacle "
                                   f"{inside[0]!r}")
+        self._check_span([*self.waypoints, (x, y)], self.loop)
         self.waypoints.append((x, y))
         self._rebuild_route()
 
@@ -149,6 +174,7 @@ class PatrolSession:
             self.mode = "idle"
 
     def set_loop(self, loop: bool) -> None:
+        self._check_span(self.waypoints, bool(loop))
         self.loop = bool(loop)
         self._rebuild_route()
 
@@ -156,7 +182,10 @@ class PatrolSession:
         """Drive the route from where the robot stands (a patrol loops round it)."""
         if not self.waypoints:
             raise NavigationError("add a waypoint first (left click on the floor)")
-        self._rebuild_route()
+        if not self.defer_routes:
+            self._rebuild_route()
+        elif not self.route_current:
+            raise NavigationError("the route is still being laid: start again")
         if len(self._targets) == 0:
             raise NavigationError("the route has no length: add a waypoint away from the robot")
         self.seeker = None
@@ -167,23 +196,56 @@ class PatrolSession:
         self.seeker = None
         self.mode = "idle"
 
+    def _check_span(self, waypoints, loop: bool) -> None:
+        floor = (self.scenario.bounds_min, self.scenario.bounds_max)
+        span = worst_span_m(floor, waypoints, closed=loop and bool(waypoints))
+        if span > MAX_ROUTE_SPAN_M:
+            raise NavigationError(f"the route would cost {span:.0f} m of spline to lay (legs x "
+                                  f"longest leg); at most {MAX_ROUTE_SPAN_M:g} m "
+                                  "(limits.MAX_ROUTE_SPAN_M): fewer or closer waypoints")
+
     def _rebuild_route(self) -> None:
-        here = self.pose[:2]
-        points = [*self.waypoints, here] if self.loop and self.waypoints else self.waypoints
-        self.route = spline_route(here, points, SPACING_M) if points else np.empty((0, 2))
-        self._targets = [tuple(p) for p in self.route[1:]]
-        self.follower.reset()
+        """A new route version; laid at once unless `defer_routes`."""
+        self.route_version += 1
+        if not self.defer_routes:
+            request = self.route_request()
+            self.install_route(request.version, *self.lay_route(request))
 
     @property
-    def route_clear(self) -> bool:
-        """Whether the body, at each route sample facing along the route, keeps off every
-        obstacle: the thesis' application drew any route, so the operator is only warned."""
-        if len(self.route) < 2:
-            return True
-        step = np.diff(self.route, axis=0)
+    def route_current(self) -> bool:
+        """Whether the route in place reflects every edit so far."""
+        return self._laid_version == self.route_version
+
+    def route_request(self) -> RouteRequest:
+        """What the latest edit asks to lay, from where the robot stands now."""
+        return RouteRequest(self.route_version, tuple(self.pose[:2]), tuple(self.waypoints),
+                            self.loop)
+
+    def lay_route(self, request: RouteRequest) -> tuple[np.ndarray, bool]:
+        """The sampled route `request` asks for and whether the body keeps off every obstacle
+        along it (facing along the route at each sample: the thesis' application drew any
+        route, so the operator is only warned). Reads only `request` and a footprint checker
+        of its own, so it may run in another thread, one call at a time."""
+        here, waypoints = request.here, request.waypoints
+        points = [*waypoints, here] if request.loop and waypoints else list(waypoints)
+        route = spline_route(here, points, SPACING_M) if points else np.empty((0, 2))
+        if len(route) < 2:
+            return route, True
+        step = np.diff(route, axis=0)
         headings = np.arctan2(step[:, 1], step[:, 0])
-        return not any(self.checker.hits((x, y, th))
-                       for (x, y), th in zip(self.route[1:], headings, strict=True))
+        clear = not any(self._route_checker.hits((x, y, th))
+                        for (x, y), th in zip(route[1:], headings, strict=True))
+        return route, clear
+
+    def install_route(self, version: int, route: np.ndarray, clear: bool) -> bool:
+        """Put a laid route in place, unless an edit newer than `version` has come since
+        (then a newer one is due). Returns whether it was installed."""
+        if version != self.route_version:
+            return False
+        self.route, self.route_clear, self._laid_version = route, clear, version
+        self._targets = [tuple(p) for p in self.route[1:]]
+        self.follower.reset()
+        return True
 
     # -- the leak and the operator --------------------------------------------------------
     def trigger_leak(self, xy=None, start_s: float | None = None) -> None:
@@ -275,12 +337,13 @@ class PatrolSession:
     def field(self, step_m: float) -> tuple[np.ndarray, tuple[int, int]]:
         """The leak's true concentration on a grid of `step_m` cells over the floor, row 0 at
         the south edge, and the grid's (rows, cols); zeros before the leak."""
+        leak, t_s = self.leak, self.t_s      # read once: this may run beside the steps
         (x0, y0), (x1, y1) = self.scenario.bounds_min, self.scenario.bounds_max
         cols, rows = max(1, math.ceil((x1 - x0) / step_m)), max(1, math.ceil((y1 - y0) / step_m))
-        if self.leak is None:
+        if leak is None:
             return np.zeros(rows * cols), (rows, cols)
         xs = x0 + (np.arange(cols) + 0.5) * (x1 - x0) / cols
         ys = y0 + (np.arange(rows) + 0.5) * (y1 - y0) / rows
         gx, gy = np.meshgrid(xs, ys)
-        values = field_at(self.leak, np.column_stack([gx.ravel(), gy.ravel()]), self.t_s)
+        values = field_at(leak, np.column_stack([gx.ravel(), gy.ravel()]), t_s)
         return values, (rows, cols)

@@ -50,11 +50,14 @@ class Gate:
         return _response(HTTPStatus.OK, body, kind)
 
     def _vet_upgrade(self, request: Request) -> Response | None:
-        host = request.headers.get("Host", "")
+        hosts, origins = (request.headers.get_all(name) for name in ("Host", "Origin"))
+        if len(hosts) > 1 or len(origins) > 1:   # which one would a proxy have checked?
+            return _response(HTTPStatus.FORBIDDEN, b"more than one Host or Origin header\n",
+                             "text/plain")
+        host = hosts[0] if hosts else ""
         if self.loopback and not _is_loopback_name(_hostname(host)):
             return _response(HTTPStatus.FORBIDDEN, b"host not allowed\n", "text/plain")
-        origin = request.headers.get("Origin")
-        if origin is not None and origin != f"http://{host}":
+        if origins and origins[0] != f"http://{host}":
             return _response(HTTPStatus.FORBIDDEN, b"origin not allowed\n", "text/plain")
         return None
 
