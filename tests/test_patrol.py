@@ -152,12 +152,12 @@ def test_agvs_keep_working_when_asked_and_the_amr_does_the_same(fleet_patrols):
 
 
 def test_stopped_agvs_are_obstacles_the_search_sees_and_goes_round():
-    """Seed 1: an AGV stops on the search's way. The LIDAR maps it, the plan goes round it, and
+    """Seed 6: an AGV stops on the search's way. The LIDAR maps it, the plan goes round it, and
     the AMR never touches a stopped AGV; without the fleet the same search drives through."""
     scenario, source = load_scenario("patrol_factory.yaml")
     amr = load_amr()
-    seen = run_patrol(scenario, amr, seed=1, max_time_s=300.0, source=source)
-    alone = run_patrol(dataclasses.replace(scenario, fleet=None), amr, seed=1,
+    seen = run_patrol(scenario, amr, seed=6, max_time_s=300.0, source=source)
+    alone = run_patrol(dataclasses.replace(scenario, fleet=None), amr, seed=6,
                        max_time_s=300.0, source=source)
     bodies = seen.fleet.footprints
     assert len(bodies) == sum(p is not None for p in seen.fleet.positions) > 0

@@ -271,7 +271,9 @@ def test_the_tables_drive_the_graph_level_fleet_to_the_same_rounds():
                 by_router = run_round(3, boxes, agvs, start=start, floor=floor)
                 assert by_tables.event_log.records == by_router.event_log.records
                 assert by_tables.score == by_tables.max_score
-        assert table_router_for(floor, load_agv(), start).unlisted == set()
+        # only the escapes off the field are the router's: the firmware has no move to a start
+        unlisted = table_router_for(floor, load_agv(), start).unlisted
+        assert {dst for _, dst in unlisted} <= {floor.starts[start].node}
 
 
 def test_a_table_router_drives_its_tables_without_searching(monkeypatch):
