@@ -141,6 +141,8 @@ def _build(layout: LayoutConfig, source: str):
         g.add_edge(node_of(at), node_of(q), length=math.dist(at, q))
 
     for place in places.values():   # the part lies beyond the dock: no line leads through it
+        if place.node not in g:   # a wall cut every line to it: `_check` says so
+            continue
         d = place.dock_at
         a = math.radians(place.approach_deg)
         ux, uy = math.cos(a), math.sin(a)

@@ -1,4 +1,39 @@
-"""The largest runs the simulator accepts: beyond these a run is almost surely a typo."""
+"""The largest runs the simulator accepts: beyond these a run is almost surely a typo.
+
+Each limit bounds memory or work that would otherwise grow with a number a user typed; it is
+checked before anything is allocated, and an error that hits one names it.
+"""
 
 MAX_AGVS = 200          # beyond this a run takes minutes and no shipped floor has room
 MAX_HOURS = 168.0       # a week of shifts
+
+# Files. Composing a YAML node costs ~15 us and ~1 KB; the largest shipped file has 1,604, a
+# layout at the line and place limits below ~25,000.
+MAX_YAML_NODES = 50_000
+# Any coordinate, in metres: a 20 km hall is far beyond any factory, and keeps squared distances
+# and areas well inside a float's exact range.
+MAX_COORD_M = 10_000.0
+
+# Floor layouts: the 42 x 20 m factory grid has 65 lines and 60 places; building the floor graph
+# grows faster than linearly in lines, so a thousand keeps it under a second or so.
+MAX_LAYOUT_LINES = 1_000
+MAX_LINE_POINTS = 1_000      # points of one guide line
+MAX_PLACES = 1_000
+MAX_WALLS = 1_000
+MAX_MACHINES = 500
+MAX_STARTS = 100
+
+# Scenario maps. Every grid of a map (obstacles, dilation, LIDAR counts, planner bookkeeping) has
+# its cells: 4 million is a 100 x 100 m hall at 5 cm, some 100 MB over all of those grids.
+MAX_GRID_CELLS = 4_000_000
+# Dilation visits every grid cell once per cell of the robot's disk: 2e9 visits is about a second.
+MAX_DILATION_WORK = 2_000_000_000
+MAX_OBSTACLES = 1_000
+MAX_POLYGON_POINTS = 100
+MAX_WAYPOINTS = 1_000        # waypoints of a working route, in a file or on the command line
+# Points of a route's densely evaluated spline (every 1 cm): 10 km of route in ~250 MB of arrays.
+MAX_ROUTE_SAMPLES = 1_000_000
+# Control steps of one continuous run (duration / period): a day of the 40 ms loop.
+MAX_CONTROL_STEPS = 2_160_000
+MAX_GAS_SENSORS = 16
+MAX_SEED = 2**63 - 1     # seeds are stored and compared as 64-bit integers

@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from factory_sim.config import ConfigError, build, load_config, load_yaml
+from factory_sim.limits import MAX_YAML_NODES
 
 
 @dataclass(frozen=True)
@@ -141,7 +142,8 @@ BUILD_ERRORS = {
            "7: robot.speed_mps: must be > 0, got -0.2"),
     "max": (Robot, ROBOT + "battery_pct: 101\n", "4: battery_pct: must be <= 100, got 101"),
     "min": (Place, "name: p\nlength: -1\n", "2: length: must be >= 0, got -1.0"),
-    "nan-fails-bounds": (Robot, ROBOT + "speed_mps: .nan\n", "4: speed_mps: must be > 0, got nan"),
+    "nan-is-not-finite": (Robot, ROBOT + "speed_mps: .nan\n",
+                          "4: speed_mps: must be a finite number, got nan"),
     "typo": (Layout, LAYOUT + "places:\n  - name: a\n    lenght: 2\n",
              "5: unknown key 'lenght' in places[0] (did you mean 'length'?)"),
     "unknown": (Place, "name: a\nzzz: 1\n", "2: unknown key 'zzz'"),
@@ -190,8 +192,9 @@ def test_billion_laughs_is_refused(tmp_path):
     path = write(tmp_path, "\n".join(lines) + "\n")
     with pytest.raises(ConfigError) as info:
         load_yaml(path)
-    assert "expands to more than 200000 nodes (alias bomb?)" in str(info.value)
-    with pytest.raises(ConfigError, match="more than 50 nodes"):
+    assert (f"expands to more than MAX_YAML_NODES = {MAX_YAML_NODES:,} nodes (alias bomb?)"
+            in str(info.value))
+    with pytest.raises(ConfigError, match="more than MAX_YAML_NODES = 50 nodes"):
         load_yaml(path, max_nodes=50)
 
 
@@ -207,7 +210,9 @@ LOAD_ERRORS = {
     "recursive-alias": ("name: x\nloop: &l\n  - 1\n  - *l\n",
                         "2: recursive alias: a node contains itself"),
     "syntax": ("name: x\nrobot: [1, 2\nother: 3\n",
-               "3:6: while parsing a flow sequence, expected ',' or ']', but got ':'"),
+               "3:6: while parsing a flow sequence, " + ("did not find expected ',' or ']'"
+                                                          if yaml.__with_libyaml__ else
+                                                          "expected ',' or ']', but got ':'")),
     "python-tag": ("name: x\nrobot: !!python/object/apply:os.system [echo hi]\n",
                    "2: unsupported YAML tag '!!python/object/apply:os.system'"),
     "bad-explicit-tag": ("name: x\nn: !!int twelve\n", "2: cannot read 'twelve' as !!int"),
@@ -230,7 +235,9 @@ def test_load_refuses_bad_documents(tmp_path, text, expected):
 def test_deep_nesting_is_refused(tmp_path):
     """Very deep nesting is refused as a ConfigError rather than exhausting the stack."""
     path = write(tmp_path, "a: " + "[" * 5000 + "]" * 5000 + "\n")
-    with pytest.raises(ConfigError, match=r":1:\d+: nested deeper than 100 levels$"):
+    # libyaml's own limit (1,000 levels) may speak first; either way one line, no stack overflow
+    with pytest.raises(ConfigError, match=r":1:\d+: (nested deeper than 100 levels|while "
+                       r"increasing flow level, exceeded maximum nesting depth)$"):
         load_yaml(path)
 
 

@@ -275,6 +275,7 @@ def test_negative_time_constant_is_refused_naming_the_field(tmp_path):
     tree["sensors"][2]["decay_tau_s"] = -13.0
     bad = tmp_path / "gas_sensors.yaml"
     bad.write_text(yaml.safe_dump(tree, sort_keys=False), encoding="utf-8")
-    with pytest.raises(ConfigError, match=r"sensors\[2\]\.decay_tau_s: must be > 0") as info:
+    with pytest.raises(ConfigError,
+                       match=r"sensors\[2\]\.decay_tau_s: must be >= 0.001 s, got -13.0 s") as info:
         load_config(GasArrayConfig, bad)
     assert info.value.field == "sensors[2].decay_tau_s"

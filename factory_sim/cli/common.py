@@ -4,13 +4,15 @@ progress bar."""
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from pathlib import Path
 
+from factory_sim.config.build import bound_problem
+from factory_sim.config.layout import COORD
+from factory_sim.config.scenario import grid_problem
 from factory_sim.files import write_atomic
-from factory_sim.limits import MAX_AGVS, MAX_HOURS
+from factory_sim.limits import MAX_AGVS, MAX_CONTROL_STEPS, MAX_HOURS, MAX_SEED
 
 __all__ = ["MAX_AGVS", "MAX_HOURS", "write_atomic"]   # shared with the commands from here
 
@@ -29,12 +31,51 @@ class Parser(argparse.ArgumentParser):
 def parse_xy(text: str, option: str) -> tuple[float, float]:
     """'5,5' -> (5.0, 5.0); a UsageError names the option otherwise."""
     try:
-        x, y = (float(v) for v in text.split(","))
+        x, y = (_read_number(v) for v in text.split(","))
     except ValueError:
         raise UsageError(f"{option}: {text!r} is not a point (write X,Y in metres)") from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise UsageError(f"{option}: {text!r} is not a finite point")
-    return x, y
+    for axis, value in (("x", x), ("y", y)):
+        if problem := bound_problem(value, COORD):
+            raise UsageError(f"{option}: {axis} {problem}")
+    return float(x), float(y)
+
+
+def number(text: str, meta, option: str) -> float:
+    """A number given on the command line, within the bounds a config field declares in its
+    metadata (`meta`)."""
+    try:
+        value = _read_number(text)
+    except ValueError:
+        raise UsageError(f"{option}: {text!r} is not a number") from None
+    if problem := bound_problem(value, meta):
+        raise UsageError(f"{option}: {problem}")
+    return float(value)
+
+
+def _read_number(text: str) -> int | float:
+    """An integer kept exact, so that 400 digits are out of bounds rather than infinity."""
+    try:
+        return int(text)
+    except ValueError:
+        return float(text)
+
+
+def check_map_budget(scenario, radius_m: float, source: str) -> None:
+    """Refuse a map whose grids, dilated by the robot's radius, are over their limits, before
+    any grid is allocated (the scenario's own radius is checked when it is read)."""
+    radius = scenario.robot_radius_m or radius_m
+    if problem := grid_problem(scenario.bounds_min, scenario.bounds_max, scenario.resolution_m,
+                               radius):
+        raise UsageError(f"{source}: {problem}")
+
+
+def check_steps(duration_s: float, period_s: float, option: str) -> None:
+    """Refuse a continuous run of more control steps (duration / period) than the budget."""
+    steps = duration_s / period_s
+    if steps > MAX_CONTROL_STEPS:
+        raise UsageError(f"{option}: {duration_s:g} s at the robot's period_s {period_s:g} s is "
+                         f"{steps:,.0f} control steps, more than MAX_CONTROL_STEPS = "
+                         f"{MAX_CONTROL_STEPS:,}")
 
 
 def count(n: int, noun: str) -> str:
@@ -43,13 +84,13 @@ def count(n: int, noun: str) -> str:
 
 
 def seed(text: str) -> int:
-    """A run's seed: a non-negative integer."""
+    """A run's seed: a non-negative 64-bit integer."""
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    if problem := bound_problem(value, {"min": 0, "max": MAX_SEED}):
+        raise argparse.ArgumentTypeError(f"{problem} (MAX_SEED)")
     return value
 
 
@@ -60,8 +101,8 @@ def bounded_int(low: int, high: int):
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"must be between {low} and {high}, got {value}")
+        if problem := bound_problem(value, {"min": low, "max": high}):
+            raise argparse.ArgumentTypeError(problem)
         return value
     return parse
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from factory_sim import shift
 from factory_sim.competition import ROUTE_SOURCES, SLOT_S, THESIS_BEST_S, run_round
+from factory_sim.config.build import metadata_of
 from factory_sim.config.layout import DelayConfig
 from factory_sim.config.shipped import DEFAULT_LAYOUT, load_layout
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES
@@ -21,6 +22,7 @@ from .common import (
     bounded_int,
     count,
     hours,
+    number,
     output,
     progress_bar,
     write_atomic,
@@ -31,12 +33,10 @@ def parse_delay(spec: str) -> DelayConfig:
     """'3' or 'fixed:3', 'uniform:2,8', 'exp:5' -> a processing delay."""
     kind, _, args = spec.partition(":") if ":" in spec else ("fixed", "", spec)
     try:
-        values = [float(x) for x in args.split(",")]
-    except ValueError:
-        raise UsageError(f"--machine-delay: {spec!r} is not a delay (e.g. 0, fixed:3, "
-                         "uniform:2,8, exp:5)") from None
-    if any(v < 0 for v in values):
-        raise UsageError(f"--machine-delay: {spec!r}: delays must be >= 0")
+        values = [number(x, metadata_of(DelayConfig, "s"), "a delay") for x in args.split(",")]
+    except UsageError as err:
+        raise UsageError(f"--machine-delay: {spec!r}: {err} (e.g. 0, fixed:3, uniform:2,8, "
+                         "exp:5)") from None
     if kind == "fixed" and len(values) == 1:
         return DelayConfig("fixed", s=values[0])
     if kind == "uniform" and len(values) == 2 and values[0] <= values[1]:

@@ -7,14 +7,17 @@ import sys
 from pathlib import Path
 
 from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.limits import MAX_WAYPOINTS
 from factory_sim.missions import planner_bench, working_route
-from factory_sim.missions.navigate import navigate
+from factory_sim.missions.navigate import navigate, robot_radius_m
 from factory_sim.planning import PLANNERS
+from factory_sim.robot.route import RouteTooLong
 
 from .common import (
     UsageError,
     add_common_options,
     bounded_int,
+    check_map_budget,
     output,
     parse_xy,
     progress_bar,
@@ -67,6 +70,7 @@ def cmd_plan(args) -> int:
     output(args.plot, ".png", "--plot")
     scenario, source = load_scenario(args.layout)
     amr = load_amr(args.robot)
+    check_map_budget(scenario, robot_radius_m(amr), source)
     start = parse_xy(args.start, "--start") if args.start else None
     goal = parse_xy(args.goal, "--goal") if args.goal else None
     if args.weight is not None and (args.planner == "rrtstar" or not 1 <= args.weight < 1e6):
@@ -100,7 +104,10 @@ def cmd_plan(args) -> int:
 
 
 def parse_route(text: str) -> tuple[tuple[float, float], ...]:
-    """'x,y;x,y' -> waypoints."""
+    """'x,y;x,y' -> waypoints, counted before any is parsed."""
+    if text.count(";") >= MAX_WAYPOINTS:
+        raise UsageError(f"--route: {text.count(';') + 1:,} waypoints are more than "
+                         f"MAX_WAYPOINTS = {MAX_WAYPOINTS:,}")
     points = tuple(parse_xy(p, "--route") for p in text.split(";") if p.strip())
     if not points:
         raise UsageError("--route: give at least one waypoint, e.g. \"2,0;3,1.5\"")
@@ -113,9 +120,15 @@ def cmd_route(args) -> int:
     waypoints = (working_route.DEFAULT_WAYPOINTS if args.route is None
                  else parse_route(args.route))
     start = parse_xy(args.start, "--start") if args.start else None
-    result = working_route.drive_route(scenario, load_amr(args.robot), waypoints, start=start,
-                                       seed=args.seed, method=args.spline,
-                                       odometry_feedback=args.odometry_feedback, source=source)
+    amr = load_amr(args.robot)
+    check_map_budget(scenario, robot_radius_m(amr), source)
+    try:
+        result = working_route.drive_route(scenario, amr, waypoints, start=start,
+                                           seed=args.seed, method=args.spline,
+                                           odometry_feedback=args.odometry_feedback,
+                                           source=source)
+    except RouteTooLong as err:
+        raise UsageError(f"--route: {err}") from None
     d = result.to_dict()
     if args.json:
         print(json.dumps(d))

@@ -5,15 +5,28 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from factory_sim.config.scenario import threshold_problem
+from factory_sim.config.scenario import LEAK_TIME, THRESHOLD
 from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.missions.navigate import robot_radius_m
 from factory_sim.missions.patrol import check_leak, run_patrol
 from factory_sim.planning import PLANNERS
 from factory_sim.search import STRATEGIES
 
-from .common import UsageError, add_common_options, count, output, parse_xy, write_atomic
+from .common import (
+    UsageError,
+    add_common_options,
+    check_map_budget,
+    check_steps,
+    count,
+    number,
+    output,
+    parse_xy,
+    write_atomic,
+)
 
 DEFAULT_PATROL = "patrol_factory.yaml"
+#: the longest patrol: a day of simulated time
+MAX_TIME = {"gt": 0.0, "max": 86_400.0, "unit": "s"}
 
 
 def add_parsers(sub) -> None:
@@ -28,15 +41,15 @@ def add_parsers(sub) -> None:
     p.add_argument("--robot", help="AMR YAML (default: thesis_amr.yaml)")
     p.add_argument("--leak", metavar="X,Y", help="leak position in metres (default: the "
                    "scenario's)")
-    p.add_argument("--leak-time", metavar="T", type=float,
+    p.add_argument("--leak-time", metavar="T",
                    help="when the leak starts, in seconds (default: the scenario's)")
-    p.add_argument("--threshold", metavar="Z", type=float,
+    p.add_argument("--threshold", metavar="Z",
                    help="detection threshold on the 0-100 scale (default: the scenario's)")
     p.add_argument("--planner", default="wastar", choices=sorted(PLANNERS))
     p.add_argument("--search", default="thesis", metavar="NAME|all",
                    help=f"search strategy: {', '.join(sorted(STRATEGIES))} or all "
                    "(default: thesis)")
-    p.add_argument("--max-time", metavar="S", type=float, default=600.0,
+    p.add_argument("--max-time", metavar="S", default="600",
                    help="simulated time cap in seconds (default 600)")
     p.add_argument("--keep-agvs-working", action="store_true",
                    help="the scenario's AGVs keep working after the alarm (by default they "
@@ -50,12 +63,11 @@ def add_parsers(sub) -> None:
 def cmd_patrol(args) -> int:
     plot = output(args.plot, ".png", "--plot")
     trace = output(args.trace, ".csv", "--trace")
-    if args.threshold is not None and (problem := threshold_problem(args.threshold)):
-        raise UsageError(f"--threshold: {problem}")
-    if args.leak_time is not None and not 0.0 <= args.leak_time < 1e9:
-        raise UsageError(f"--leak-time: must be a time >= 0 s, got {args.leak_time:g}")
-    if not 0.0 < args.max_time <= 86400.0:
-        raise UsageError(f"--max-time: must be > 0 and <= 86400 s, got {args.max_time:g}")
+    threshold = None if args.threshold is None else number(args.threshold, THRESHOLD,
+                                                             "--threshold")
+    leak_time = None if args.leak_time is None else number(args.leak_time, LEAK_TIME,
+                                                           "--leak-time")
+    max_time = number(args.max_time, MAX_TIME, "--max-time")
     if args.search != "all" and args.search not in STRATEGIES:
         raise UsageError(f"--search: unknown strategy {args.search!r}; choose from "
                          f"{', '.join(sorted(STRATEGIES))} or all")
@@ -63,9 +75,11 @@ def cmd_patrol(args) -> int:
     leak = parse_xy(args.leak, "--leak") if args.leak else None
     check_leak(scenario, scenario.leak if leak is None else leak, source)
     amr = load_amr(args.robot)
-    results = run_patrol(scenario, amr, leak=leak, leak_time_s=args.leak_time,
-                         threshold=args.threshold, planner=args.planner, search=args.search,
-                         seed=args.seed, max_time_s=args.max_time,
+    check_map_budget(scenario, robot_radius_m(amr), source)
+    check_steps(max_time, amr.controller.period_s, "--max-time")
+    results = run_patrol(scenario, amr, leak=leak, leak_time_s=leak_time,
+                         threshold=threshold, planner=args.planner, search=args.search,
+                         seed=args.seed, max_time_s=max_time,
                          stop_agvs=False if args.keep_agvs_working else None, source=source)
     many = isinstance(results, list)
     runs = results if many else [results]

@@ -10,19 +10,26 @@ from typing import Literal
 # signs). "thesis": Eqs. 5.2, 5.4 and 5.5 literally, bearing measured from the y axis towards x
 # and V_r = V - omega*b/2, which makes omega clockwise-positive; both steer the robot alike.
 Convention = Literal["physical", "thesis"]
+# A body from a toy to a forklift: the obstacle grids dilate by half its diagonal.
+_SIZE = {"min": 0.01, "max": 5.0, "unit": "m"}
+# Real wheels within a factor of two of their nominal diameter.
+_RATIO = {"min": 0.5, "max": 2.0, "unit": ""}
 
 
 @dataclass(frozen=True)
 class ControllerConfig:
     """The point follower of thesis §5.3 (Eqs. 5.2-5.8) and its 40 ms loop."""
 
-    v0_mps: float = field(metadata={"gt": 0})
-    gain_per_s: float = field(metadata={"gt": 0})
-    max_turn_rate_radps: float = field(metadata={"gt": 0})
-    point_reached_m: float = field(metadata={"gt": 0})
-    slow_down_m: float = field(default=0.10, metadata={"gt": 0})
-    goal_tolerance_m: float = field(default=0.01, metadata={"gt": 0})
-    period_s: float = field(default=0.040, metadata={"gt": 0})
+    v0_mps: float = field(metadata={"min": 0.001, "max": 10.0, "unit": "m/s"})
+    gain_per_s: float = field(metadata={"min": 0.01, "max": 1000.0, "unit": "1/s"})
+    max_turn_rate_radps: float = field(metadata={"min": 0.01, "max": 100.0,
+                                                         "unit": "rad/s"})
+    point_reached_m: float = field(metadata={"min": 0.001, "max": 10.0, "unit": "m"})
+    slow_down_m: float = field(default=0.10, metadata={"min": 0.001, "max": 10.0, "unit": "m"})
+    goal_tolerance_m: float = field(default=0.01,
+                                    metadata={"min": 0.0001, "max": 10.0, "unit": "m"})
+    # 1 ms to 1 s: a run of `duration / period_s` steps stays within MAX_CONTROL_STEPS
+    period_s: float = field(default=0.040, metadata={"min": 0.001, "max": 1.0, "unit": "s"})
     convention: Convention = "physical"
 
     def validate(self) -> None:
@@ -50,9 +57,10 @@ class OdometryErrors:
     depend on the control period. The defaults are a perfect robot.
     """
 
-    left_diameter_ratio: float = field(default=1.0, metadata={"gt": 0})
-    right_diameter_ratio: float = field(default=1.0, metadata={"gt": 0})
-    slip_std_m_per_sqrt_m: float = field(default=0.0, metadata={"min": 0})
+    left_diameter_ratio: float = field(default=1.0, metadata=_RATIO)
+    right_diameter_ratio: float = field(default=1.0, metadata=_RATIO)
+    slip_std_m_per_sqrt_m: float = field(default=0.0,
+                                         metadata={"min": 0.0, "max": 0.1, "unit": "m/sqrt(m)"})
 
 
 @dataclass(frozen=True)
@@ -60,12 +68,13 @@ class AmrConfig:
     """The differential-drive AMR of thesis §4.1 (Table 4.1) with its controller and encoders."""
 
     name: str
-    width_m: float = field(metadata={"gt": 0})
-    length_m: float = field(metadata={"gt": 0})
-    wheel_diameter_m: float = field(metadata={"gt": 0})
-    wheel_thickness_m: float = field(metadata={"gt": 0})
-    mass_kg: float = field(metadata={"gt": 0})
-    wheel_base_m: float = field(metadata={"gt": 0})
+    width_m: float = field(metadata=_SIZE)
+    length_m: float = field(metadata=_SIZE)
+    wheel_diameter_m: float = field(metadata={"min": 0.005, "max": 2.0, "unit": "m"})
+    wheel_thickness_m: float = field(metadata={"min": 0.001, "max": 1.0, "unit": "m"})
+    mass_kg: float = field(metadata={"min": 0.01, "max": 10_000.0, "unit": "kg"})
+    wheel_base_m: float = field(metadata=_SIZE)
     controller: ControllerConfig
-    encoder_pulses_per_rev: int = field(default=360, metadata={"gt": 0})
+    encoder_pulses_per_rev: int = field(default=360,
+                                        metadata={"min": 1, "max": 1_000_000, "unit": "pulses"})
     odometry_errors: OdometryErrors = OdometryErrors()

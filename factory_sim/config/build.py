@@ -1,20 +1,27 @@
 """Building frozen dataclasses from loaded configuration trees.
 
 The dataclass is the schema: field annotations give the types, defaults make fields optional,
-and field metadata adds bounds (``min``, ``gt``, ``max``) and sequence lengths (``len``). Every
-problem becomes a one-line `ConfigError` naming the file, the line and the dotted field path, so
-a wrong value in a layout file is found without reading a traceback.
+and field metadata adds bounds (``min``, ``gt``, ``max``, with their ``unit``) and sequence
+lengths (``len``, or ``max_len``: the name of a `factory_sim.limits` constant). Bounds apply to
+every number of a field, so a `Point` field bounds both coordinates. A float must be finite
+whatever its bounds, and a sequence is measured before its items are converted, so a value never
+reaches the code below as NaN, infinity or an allocation nobody budgeted. Every problem becomes a
+one-line `ConfigError` naming the file, the line and the dotted field path, so a wrong value in a
+layout file is found without reading a traceback.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
+import math
 import operator
 import os
 import types
 from collections.abc import Mapping
 from typing import Any, Literal, TypeVar, Union, get_args, get_origin, get_type_hints
+
+from factory_sim import limits
 
 from .yamlsafe import ConfigError, describe, load_yaml
 
@@ -47,9 +54,42 @@ def build_field(cls: type, name: str, value: Any, *, path: str, file: str | None
     lists and samples), so each value is checked where it was written.
     """
     f = {f.name: f for f in dataclasses.fields(cls)}[name]
-    converted = _convert(get_type_hints(cls)[name], value, path, file, line)
+    converted = _convert(get_type_hints(cls)[name], value, path, file, line, f.metadata)
     _check_metadata(converted, f.metadata, path, file, line)
     return converted
+
+
+def metadata_of(cls: type, name: str) -> Mapping[str, Any]:
+    """The bounds and unit declared for field `name` of dataclass `cls`, for checking a value
+    given elsewhere (a command-line option) against the same declaration."""
+    return {f.name: f for f in dataclasses.fields(cls)}[name].metadata
+
+
+def bound_problem(value: int | float, meta: Mapping[str, Any]) -> str | None:
+    """What is wrong with a number against the bounds of a field's metadata, or None.
+
+    Python compares an int of any size with a float exactly, so a 400-digit integer is out of
+    bounds here rather than an overflow later; NaN and infinity are never within bounds.
+    """
+    unit = meta.get("unit", "")
+    shown = _show(value, unit)
+    if isinstance(value, float) and not math.isfinite(value):
+        return f"must be a finite number, got {shown}"
+    for key, holds, text in _BOUNDS:
+        if key in meta and not holds(value, meta[key]):
+            why = f" ({meta['why']})" if "why" in meta else ""
+            return f"must be {text} {_show(meta[key], unit)}{why}, got {shown}"
+    return None
+
+
+def _show(value: int | float, unit: str) -> str:
+    """A number for a message: with its unit, unless it is NaN or infinite; a huge integer by
+    its length, so the message stays one readable line."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return repr(value)
+    huge = isinstance(value, int) and abs(value) >= 10**20
+    text = f"an integer of {len(str(abs(value)))} digits" if huge else repr(value)
+    return f"{text} {unit}" if unit else text
 
 
 def _join(path: str, name: str) -> str:
@@ -83,7 +123,8 @@ def _dataclass(cls: type[T], value: Any, path: str, file: str | None, line: int 
     for name, f in fields.items():
         if name in value:
             at = _line_of(value, name, line)
-            kwargs[name] = _convert(hints[name], value[name], _join(path, name), file, at)
+            kwargs[name] = _convert(hints[name], value[name], _join(path, name), file, at,
+                                    f.metadata)
             _check_metadata(kwargs[name], f.metadata, _join(path, name), file, at)
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise ConfigError(f"missing required key {name!r}{in_path}", file=file, line=line,
@@ -105,21 +146,21 @@ def _check_metadata(value: Any, meta: Mapping[str, Any], path: str, file: str | 
                     line: int | None) -> None:
     if value is None:
         return
-    for key, holds, text in _BOUNDS:
-        if key in meta and not holds(value, meta[key]):
-            raise _fail(f"must be {text} {meta[key]}, got {value!r}", path, file, line)
     if "len" in meta and len(value) != meta["len"]:
         raise _fail(f"must have {meta['len']} items, got {len(value)}", path, file, line)
 
 
-def _convert(tp: Any, value: Any, path: str, file: str | None, line: int | None) -> Any:
-    """Convert `value` to the annotation `tp`; unsupported annotations are programming errors."""
+def _convert(tp: Any, value: Any, path: str, file: str | None, line: int | None,
+             meta: Mapping[str, Any] | None = None) -> Any:
+    """Convert `value` to the annotation `tp`, checking each number against the bounds in
+    `meta`; unsupported annotations are programming errors."""
+    meta = meta or {}
     origin, args = get_origin(tp), get_args(tp)
     if origin in (Union, types.UnionType):
         rest = [arg for arg in args if arg is not type(None)]
         if len(rest) != 1 or len(args) != 2:
             raise TypeError(f"unsupported annotation {tp!r}: only 'T | None' unions are supported")
-        return None if value is None else _convert(rest[0], value, path, file, line)
+        return None if value is None else _convert(rest[0], value, path, file, line, meta)
     if origin is Literal:
         if any(value == arg and type(value) is type(arg) for arg in args):
             return value
@@ -130,32 +171,38 @@ def _convert(tp: Any, value: Any, path: str, file: str | None, line: int | None)
     if dataclasses.is_dataclass(tp):
         return _dataclass(tp, value, path, file, line)
     if origin is tuple:
-        return _tuple(args, value, path, file, line)
+        return _tuple(args, value, path, file, line, meta)
     if origin is dict:
-        return _dict(args, value, path, file, line)
+        return _dict(args, value, path, file, line, meta)
     if tp in _SCALARS:
-        return _scalar(tp, value, path, file, line)
+        return _scalar(tp, value, path, file, line, meta)
     raise TypeError(f"unsupported annotation {tp!r} for config field {path!r}")
 
 
 def _tuple(args: tuple[Any, ...], value: Any, path: str, file: str | None,
-           line: int | None) -> tuple[Any, ...]:
+           line: int | None, meta: Mapping[str, Any]) -> tuple[Any, ...]:
     if not isinstance(value, (list, tuple)):
         raise _fail(f"expected a list, got {describe(value)}", path, file, line)
     if len(args) == 2 and args[1] is Ellipsis:
+        if "max_len" in meta:
+            limit = getattr(limits, meta["max_len"])
+            if len(value) > limit:
+                raise _fail(f"{len(value)} items are more than {meta['max_len']} = {limit}",
+                            path, file, line)
+            meta = {k: v for k, v in meta.items() if k != "max_len"}
         item_types = (args[0],) * len(value)
     elif len(value) != len(args):
         raise _fail(f"expected {len(args)} items, got {len(value)}", path, file, line)
     else:
         item_types = args
     return tuple(
-        _convert(tp, item, f"{path}[{i}]", file, _line_of(value, i, line))
+        _convert(tp, item, f"{path}[{i}]", file, _line_of(value, i, line), meta)
         for i, (tp, item) in enumerate(zip(item_types, value, strict=True))
     )
 
 
 def _dict(args: tuple[Any, ...], value: Any, path: str, file: str | None,
-          line: int | None) -> dict[str, Any]:
+          line: int | None, meta: Mapping[str, Any]) -> dict[str, Any]:
     if args[0] is not str:
         raise TypeError(f"config field {path!r}: dict keys must be annotated as str")
     if not isinstance(value, Mapping):
@@ -165,11 +212,12 @@ def _dict(args: tuple[Any, ...], value: Any, path: str, file: str | None,
         at = _line_of(value, key, line)
         if not isinstance(key, str):
             raise _fail(f"keys must be strings, got {describe(key)} {key!r}", path, file, at)
-        result[key] = _convert(args[1], item, _join(path, key), file, at)
+        result[key] = _convert(args[1], item, _join(path, key), file, at, meta)
     return result
 
 
-def _scalar(tp: type, value: Any, path: str, file: str | None, line: int | None) -> Any:
+def _scalar(tp: type, value: Any, path: str, file: str | None, line: int | None,
+            meta: Mapping[str, Any]) -> Any:
     # bool is an int subclass, so it is refused explicitly wherever a number is expected.
     accepted = (int, float) if tp is float else tp
     if isinstance(value, bool) != (tp is bool) or not isinstance(value, accepted):
@@ -177,6 +225,10 @@ def _scalar(tp: type, value: Any, path: str, file: str | None, line: int | None)
         if tp in (int, float) and isinstance(value, str) and _looks_numeric(value):
             hint = f" {value!r} (YAML reads exponents only with a dot, e.g. 1.0e-9)"
         raise _fail(f"expected {_SCALARS[tp]}, got {describe(value)}{hint}", path, file, line)
+    if tp is float and isinstance(value, int) and abs(value) < 10**300:
+        value = float(value)
+    if tp in (int, float) and (problem := bound_problem(value, meta)):
+        raise _fail(problem, path, file, line)
     if tp is not float:
         return value
     try:

@@ -11,9 +11,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+from .layout import first_duplicate
+
 PlumeModelName = Literal["thesis", "thesis_time", "point2d", "steady_wind"]
 Window = Literal["hamming", "hann", "blackman", "boxcar"]
 Combine = Literal["max", "mean", "most_sensitive"]
+# A sensor's response time: a millisecond to a few hours.
+_TAU = {"min": 0.001, "max": 10_000.0, "unit": "s"}
 
 
 @dataclass(frozen=True)
@@ -30,12 +34,15 @@ class PlumeConfig:
     """
 
     model: PlumeModelName = "thesis"
-    amount: float = field(default=790.0, metadata={"gt": 0})
-    diffusion_m2ps: float = field(default=0.05, metadata={"gt": 0})
-    thesis_time_s: float = field(default=100.0, metadata={"gt": 0})
-    emission_rate_per_s: float = field(default=10.0, metadata={"gt": 0})
-    wind_mps: tuple[float, float] = (0.0, 0.0)
-    scale_per_unit: float = field(default=1.0, metadata={"gt": 0})
+    amount: float = field(default=790.0, metadata={"gt": 0.0, "max": 1e9, "unit": ""})
+    diffusion_m2ps: float = field(default=0.05,
+                                  metadata={"min": 1e-6, "max": 100.0, "unit": "m²/s"})
+    thesis_time_s: float = field(default=100.0, metadata={"min": 0.001, "max": 1e6, "unit": "s"})
+    emission_rate_per_s: float = field(default=10.0,
+                                       metadata={"gt": 0.0, "max": 1e9, "unit": "1/s"})
+    wind_mps: tuple[float, float] = field(default=(0.0, 0.0),
+                                         metadata={"min": -50.0, "max": 50.0, "unit": "m/s"})
+    scale_per_unit: float = field(default=1.0, metadata={"gt": 0.0, "max": 1e9, "unit": ""})
 
     def validate(self) -> None:
         if self.model == "steady_wind" and not any(self.wind_mps):
@@ -54,21 +61,24 @@ class GasSensorConfig:
     """
 
     name: str
-    sensitivity: float = field(metadata={"gt": 0})
-    rise_tau_s: float = field(metadata={"gt": 0})
-    decay_tau_s: float = field(metadata={"gt": 0})
-    noise_std_pct: float = field(default=0.0, metadata={"min": 0})
-    adc_bits: int = field(default=10, metadata={"gt": 0, "max": 24})
-    adc_full_scale_pct: float = field(default=100.0, metadata={"gt": 0})
+    sensitivity: float = field(metadata={"gt": 0.0, "max": 1000.0, "unit": ""})
+    rise_tau_s: float = field(metadata=_TAU)
+    decay_tau_s: float = field(metadata=_TAU)
+    noise_std_pct: float = field(default=0.0, metadata={"min": 0.0, "max": 100.0, "unit": "%"})
+    adc_bits: int = field(default=10, metadata={"min": 1, "max": 24, "unit": "bits"})
+    adc_full_scale_pct: float = field(default=100.0,
+                                      metadata={"min": 1.0, "max": 10_000.0, "unit": "%"})
 
 
 @dataclass(frozen=True)
 class FilterConfig:
     """The low-pass FIR after each sensor (§4.1.2, Fig. 4.13), designed by the window method."""
 
-    order: int = field(default=2, metadata={"gt": 0})
-    cutoff_hz: float = field(default=342.96, metadata={"gt": 0})
-    sample_rate_hz: float = field(default=2000.0, metadata={"gt": 0})
+    order: int = field(default=2, metadata={"min": 1, "max": 255, "unit": ""})
+    cutoff_hz: float = field(default=342.96, metadata={"gt": 0.0, "max": 10_000.0, "unit": "Hz"})
+    # The sensors are stepped sample by sample: at most 20 kHz (the ATmega328P ADC's ceiling).
+    sample_rate_hz: float = field(default=2000.0,
+                                  metadata={"min": 1.0, "max": 20_000.0, "unit": "Hz"})
     window: Window = "hamming"
 
     def validate(self) -> None:
@@ -81,14 +91,13 @@ class FilterConfig:
 class GasArrayConfig:
     """The AMR's gas sensors, the filter each one feeds, and how their readings are combined."""
 
-    sensors: tuple[GasSensorConfig, ...]
+    sensors: tuple[GasSensorConfig, ...] = field(metadata={"max_len": "MAX_GAS_SENSORS"})
     filter: FilterConfig = FilterConfig()
     combine: Combine = "max"
 
     def validate(self) -> None:
         if not self.sensors:
             raise ValueError("sensors: at least one sensor is needed")
-        names = [s.name for s in self.sensors]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
-            raise ValueError(f"sensors: duplicate name {dup[0]!r}")
+        dup = first_duplicate(s.name for s in self.sensors)
+        if dup is not None:
+            raise ValueError(f"sensors: duplicate name {dup!r}")

@@ -2,12 +2,26 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Literal
 
+from factory_sim.limits import MAX_COORD_M
+
 Point = tuple[float, float]
+#: the bounds of every coordinate, so a floor stays a floor
+COORD = {"min": -MAX_COORD_M, "max": MAX_COORD_M, "unit": "m"}
+#: a duration on a shift's clock: at most a day
+DURATION = {"min": 0.0, "max": 86_400.0, "unit": "s"}
 Heading = Literal["north", "south", "east", "west"]
 PlaceKind = Literal["incoming", "outgoing", "machine_input", "machine_output", "parking"]
+
+
+def first_duplicate(names: Iterable[str]) -> str | None:
+    """The alphabetically first name given twice, or None; linear, for lists of any length."""
+    seen: set[str] = set()
+    dup = {n for n in names if n in seen or seen.add(n)}
+    return min(dup) if dup else None
 
 
 @dataclass(frozen=True)
@@ -15,7 +29,7 @@ class LineConfig:
     """A printed guide line: a polyline of centreline points."""
 
     name: str
-    points: tuple[Point, ...]
+    points: tuple[Point, ...] = field(metadata={**COORD, "max_len": "MAX_LINE_POINTS"})
 
     def validate(self) -> None:
         if len(self.points) < 2:
@@ -31,7 +45,7 @@ class PlaceConfig:
 
     name: str
     kind: PlaceKind
-    part_at: Point
+    part_at: Point = field(metadata=COORD)
     approach: Heading
 
 
@@ -40,8 +54,8 @@ class WallConfig:
     """An axis-aligned wall box; guide lines crossing it are cut."""
 
     name: str
-    min: Point
-    max: Point
+    min: Point = field(metadata=COORD)
+    max: Point = field(metadata=COORD)
 
     def validate(self) -> None:
         if not (self.min[0] < self.max[0] and self.min[1] < self.max[1]):
@@ -63,10 +77,10 @@ class StartConfig:
     """A start area: where AGVs enter the field, and the heading they enter with."""
 
     name: str
-    at: Point
+    at: Point = field(metadata=COORD)
     heading: Heading
-    area_min: Point
-    area_max: Point
+    area_min: Point = field(metadata=COORD)
+    area_max: Point = field(metadata=COORD)
 
 
 @dataclass(frozen=True)
@@ -74,9 +88,9 @@ class DelayConfig:
     """A processing delay: fixed `s`, uniform on [low_s, high_s], or exponential with mean `s`."""
 
     kind: Literal["fixed", "uniform", "exponential"] = "fixed"
-    s: float = field(default=0.0, metadata={"min": 0})
-    low_s: float = field(default=0.0, metadata={"min": 0})
-    high_s: float = field(default=0.0, metadata={"min": 0})
+    s: float = field(default=0.0, metadata=DURATION)
+    low_s: float = field(default=0.0, metadata=DURATION)
+    high_s: float = field(default=0.0, metadata=DURATION)
 
     def validate(self) -> None:
         if self.kind == "uniform" and self.high_s < self.low_s:
@@ -87,8 +101,9 @@ class DelayConfig:
 class SupplyConfig:
     """Continuous operation (shifts): parts arrive in incoming slots, leave outgoing slots."""
 
-    refill_s: float = field(default=30.0, metadata={"gt": 0})
-    clear_s: float = field(default=30.0, metadata={"gt": 0})
+    # at least a second apart, so a week of shift is at most ~600,000 arrivals per slot
+    refill_s: float = field(default=30.0, metadata={**DURATION, "min": 1.0})
+    clear_s: float = field(default=30.0, metadata={**DURATION, "min": 1.0})
 
 
 @dataclass(frozen=True)
@@ -96,24 +111,26 @@ class LayoutConfig:
     """A whole floor: lines, places, machines, walls, start areas."""
 
     name: str
-    lines: tuple[LineConfig, ...]
-    places: tuple[PlaceConfig, ...]
-    machines: tuple[MachineConfig, ...]
-    starts: tuple[StartConfig, ...]
-    sheet_m: Point = (1.682, 1.190)
-    line_width_m: float = field(default=0.030, metadata={"gt": 0})
-    dock_standoff_m: float = field(default=0.110, metadata={"gt": 0})
+    lines: tuple[LineConfig, ...] = field(metadata={"max_len": "MAX_LAYOUT_LINES"})
+    places: tuple[PlaceConfig, ...] = field(metadata={"max_len": "MAX_PLACES"})
+    machines: tuple[MachineConfig, ...] = field(metadata={"max_len": "MAX_MACHINES"})
+    starts: tuple[StartConfig, ...] = field(metadata={"max_len": "MAX_STARTS"})
+    sheet_m: Point = field(default=(1.682, 1.190),
+                           metadata={"gt": 0.0, "max": 2 * MAX_COORD_M, "unit": "m"})
+    line_width_m: float = field(default=0.030, metadata={"min": 0.001, "max": 1.0, "unit": "m"})
+    dock_standoff_m: float = field(default=0.110, metadata={"gt": 0.0, "max": 10.0, "unit": "m"})
     processing: DelayConfig = DelayConfig()
-    walls: tuple[WallConfig, ...] = ()
+    walls: tuple[WallConfig, ...] = field(default=(), metadata={"max_len": "MAX_WALLS"})
     supply: SupplyConfig | None = None
 
     def validate(self) -> None:
+        if not self.lines:
+            raise ValueError("lines: the layout needs at least one guide line")
         for group, items in (("lines", self.lines), ("places", self.places),
                              ("machines", self.machines), ("starts", self.starts)):
-            names = [item.name for item in items]
-            dup = sorted({n for n in names if names.count(n) > 1})
-            if dup:
-                raise ValueError(f"{group}: duplicate name {dup[0]!r}")
+            dup = first_duplicate(item.name for item in items)
+            if dup is not None:
+                raise ValueError(f"{group}: duplicate name {dup!r}")
         kinds = {p.name: p.kind for p in self.places}
         for m in self.machines:
             for role, want in (("input", "machine_input"), ("output", "machine_output")):

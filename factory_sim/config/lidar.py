@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 # Table 4.2: "approx. 0.36° (360°/1,024 steps)". The exact step gives the device's 683 rays over
 # 240° (0.36° itself would give 667).
 URG_STEP_DEG = 360.0 / 1024
+_RANGE = {"min": 0.0, "max": 100.0, "unit": "m"}
+_MOUNT = {"min": -5.0, "max": 5.0, "unit": "m"}    # on the robot's body
 
 
 @dataclass(frozen=True)
@@ -27,19 +29,22 @@ class LidarConfig:
     """
 
     name: str = "Hokuyo URG-04LX"
-    fov_deg: float = field(default=240.0, metadata={"gt": 0, "max": 360})
-    step_deg: float = field(default=URG_STEP_DEG, metadata={"gt": 0})
-    min_range_m: float = field(default=0.02, metadata={"min": 0})
-    max_range_m: float = field(default=5.6, metadata={"gt": 0})
-    sim_min_range_m: float = field(default=0.03, metadata={"min": 0})
-    sim_max_range_m: float = field(default=4.0, metadata={"gt": 0})
-    accuracy_abs_m: float = field(default=0.03, metadata={"min": 0})
-    accuracy_rel: float = field(default=0.03, metadata={"min": 0})
-    accuracy_split_m: float = field(default=1.0, metadata={"min": 0})
-    period_s: float = field(default=0.1, metadata={"gt": 0})
-    mount_x_m: float = 0.0
-    mount_y_m: float = 0.0
-    mount_yaw_deg: float = 0.0
+    fov_deg: float = field(default=240.0, metadata={"gt": 0.0, "max": 360.0, "unit": "deg"})
+    # at most 3,600 rays a scan
+    step_deg: float = field(default=URG_STEP_DEG,
+                            metadata={"min": 0.1, "max": 360.0, "unit": "deg"})
+    min_range_m: float = field(default=0.02, metadata=_RANGE)
+    max_range_m: float = field(default=5.6, metadata={**_RANGE, "gt": 0.0})
+    sim_min_range_m: float = field(default=0.03, metadata=_RANGE)
+    sim_max_range_m: float = field(default=4.0, metadata={**_RANGE, "gt": 0.0})
+    accuracy_abs_m: float = field(default=0.03, metadata={"min": 0.0, "max": 10.0, "unit": "m"})
+    accuracy_rel: float = field(default=0.03, metadata={"min": 0.0, "max": 1.0, "unit": ""})
+    accuracy_split_m: float = field(default=1.0, metadata=_RANGE)
+    # at most 100 scans a second of simulated time
+    period_s: float = field(default=0.1, metadata={"min": 0.01, "max": 10.0, "unit": "s"})
+    mount_x_m: float = field(default=0.0, metadata=_MOUNT)
+    mount_y_m: float = field(default=0.0, metadata=_MOUNT)
+    mount_yaw_deg: float = field(default=0.0, metadata={"min": -360.0, "max": 360.0, "unit": "deg"})
 
     def validate(self) -> None:
         if self.step_deg > self.fov_deg:

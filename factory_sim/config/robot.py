@@ -5,23 +5,27 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 
+# Speeds from a crawl to a sprint: a round must take time, and travel times stay finite.
+_SPEED = {"min": 0.001, "max": 10.0, "unit": "m/s"}
+
 
 @dataclass(frozen=True)
 class AgvConfig:
     """A line-following AGV: its size, speeds and the durations of its pick and drop manoeuvres."""
 
     name: str
-    length_m: float = field(metadata={"gt": 0})
-    width_m: float = field(metadata={"gt": 0})
-    wheel_diameter_m: float = field(metadata={"gt": 0})
-    track_m: float = field(metadata={"gt": 0})
-    tool_offset_m: float = field(metadata={"min": 0})
-    line_speed_mps: float = field(default=0.2, metadata={"gt": 0})
-    turn_rate_dps: float = field(default=85.0, metadata={"gt": 0})
-    rfid_read_s: float = field(default=0.3, metadata={"min": 0})
-    magnet_s: float = field(default=0.2, metadata={"min": 0})
-    back_off_m: float = field(default=0.10, metadata={"min": 0})
-    back_speed_mps: float = field(default=0.2, metadata={"gt": 0})
+    length_m: float = field(metadata={"min": 0.01, "max": 5.0, "unit": "m"})
+    width_m: float = field(metadata={"min": 0.01, "max": 5.0, "unit": "m"})
+    wheel_diameter_m: float = field(metadata={"min": 0.005, "max": 2.0, "unit": "m"})
+    track_m: float = field(metadata={"min": 0.01, "max": 5.0, "unit": "m"})
+    tool_offset_m: float = field(metadata={"min": 0.0, "max": 5.0, "unit": "m"})
+    line_speed_mps: float = field(default=0.2, metadata=_SPEED)
+    turn_rate_dps: float = field(default=85.0,
+                                 metadata={"min": 0.1, "max": 3600.0, "unit": "deg/s"})
+    rfid_read_s: float = field(default=0.3, metadata={"min": 0.0, "max": 60.0, "unit": "s"})
+    magnet_s: float = field(default=0.2, metadata={"min": 0.0, "max": 60.0, "unit": "s"})
+    back_off_m: float = field(default=0.10, metadata={"min": 0.0, "max": 5.0, "unit": "m"})
+    back_speed_mps: float = field(default=0.2, metadata=_SPEED)
 
     def turn_s(self, angle_deg: float) -> float:
         """Time to turn in place by `angle_deg` (sign ignored)."""

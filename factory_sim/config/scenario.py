@@ -12,7 +12,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
-from factory_sim.limits import MAX_AGVS
+from factory_sim.limits import MAX_AGVS, MAX_DILATION_WORK, MAX_GRID_CELLS
+
+from .build import bound_problem
+from .layout import COORD, first_duplicate
 
 Point = tuple[float, float]
 
@@ -27,9 +30,10 @@ class ObstacleConfig:
 
     name: str
     kind: Literal["box", "polygon"] = "box"
-    min: Point | None = None
-    max: Point | None = None
-    points: tuple[Point, ...] | None = None
+    min: Point | None = field(default=None, metadata=COORD)
+    max: Point | None = field(default=None, metadata=COORD)
+    points: tuple[Point, ...] | None = field(default=None,
+                                             metadata={**COORD, "max_len": "MAX_POLYGON_POINTS"})
 
     def validate(self) -> None:
         if self.kind == "box":
@@ -60,11 +64,39 @@ class ObstacleConfig:
         return all(_cross(a, b, p) >= 0 for a, b in zip(pts, pts[1:] + pts[:1], strict=True))
 
 
+#: when a leak may start on the simulation clock
+LEAK_TIME = {"min": 0.0, "max": 1e6, "unit": "s"}
+#: an alarm threshold on the gas scale: clean air reads 0, so a threshold of 0 or less raises
+#: the alarm before any leak
+THRESHOLD = {"gt": 0.0, "max": 100.0, "unit": "",
+             "why": "on the 0-100 gas scale, above clean air's 0"}
+
+
 def threshold_problem(value: float) -> str | None:
-    """What is wrong with an alarm threshold on the gas scale, or None: clean air reads 0, so a
-    threshold of 0 or less raises the alarm before any leak."""
-    if not 0.0 < value <= 100.0:
-        return f"{value:g} is not on the 0-100 scale above clean air (0 < threshold <= 100)"
+    """What is wrong with an alarm threshold, or None (for thresholds given outside a file)."""
+    return bound_problem(value, THRESHOLD)
+
+
+def grid_problem(bounds_min: Point, bounds_max: Point, resolution_m: float,
+                 robot_radius_m: float) -> str | None:
+    """What makes a map's occupancy grids too big to allocate or dilate, or None.
+
+    Checked before any grid exists: the cells are the floor's area over the resolution squared,
+    and dilating by the robot's radius visits every cell once per cell of its disk.
+    """
+    rows, cols = (math.ceil((hi - lo) / resolution_m) for lo, hi in zip(bounds_min, bounds_max,
+                                                                         strict=True))
+    cells = rows * cols
+    if cells > MAX_GRID_CELLS:
+        return (f"the floor is {cols} x {rows} = {cells:,} cells at resolution_m "
+                f"{resolution_m:g} m, more than MAX_GRID_CELLS = {MAX_GRID_CELLS:,}: "
+                "choose a coarser resolution_m")
+    reach = 2 * math.floor(robot_radius_m / resolution_m) + 1
+    if cells * reach * reach > MAX_DILATION_WORK:
+        return (f"a robot radius of {robot_radius_m:g} m is {reach} x {reach} cells at "
+                f"resolution_m {resolution_m:g} m: dilating {cells:,} cells by it is over "
+                f"MAX_DILATION_WORK = {MAX_DILATION_WORK:,} cell visits; choose a coarser "
+                "resolution_m")
     return None
 
 
@@ -76,7 +108,7 @@ class FleetConfig:
     factory's emergency stop; off, they keep working through the search.
     """
 
-    agvs: int = field(metadata={"min": 1, "max": MAX_AGVS})
+    agvs: int = field(metadata={"min": 1, "max": MAX_AGVS, "unit": "AGVs"})
     layout: str = "factory_grid.yaml"
     robot: str = "factory_agv.yaml"
     start: str = "sw"
@@ -100,18 +132,21 @@ class ScenarioConfig:
     """
 
     name: str
-    bounds_min: Point
-    bounds_max: Point
-    start: Point
-    obstacles: tuple[ObstacleConfig, ...] = ()
-    start_heading_deg: float = 0.0
-    goal: Point | None = None
-    resolution_m: float = field(default=0.05, metadata={"gt": 0})
-    robot_radius_m: float | None = field(default=None, metadata={"gt": 0})
-    route: tuple[Point, ...] = ()
-    leak: Point | None = None
-    leak_time_s: float = field(default=20.0, metadata={"min": 0})
-    threshold: float = 30.0
+    bounds_min: Point = field(metadata=COORD)
+    bounds_max: Point = field(metadata=COORD)
+    start: Point = field(metadata=COORD)
+    obstacles: tuple[ObstacleConfig, ...] = field(default=(),
+                                                  metadata={"max_len": "MAX_OBSTACLES"})
+    start_heading_deg: float = field(default=0.0,
+                                     metadata={"min": -360.0, "max": 360.0, "unit": "deg"})
+    goal: Point | None = field(default=None, metadata=COORD)
+    resolution_m: float = field(default=0.05, metadata={"min": 0.001, "max": 10.0, "unit": "m"})
+    robot_radius_m: float | None = field(default=None,
+                                         metadata={"gt": 0.0, "max": 10.0, "unit": "m"})
+    route: tuple[Point, ...] = field(default=(), metadata={**COORD, "max_len": "MAX_WAYPOINTS"})
+    leak: Point | None = field(default=None, metadata=COORD)
+    leak_time_s: float = field(default=20.0, metadata=LEAK_TIME)
+    threshold: float = field(default=30.0, metadata=THRESHOLD)
     fleet: FleetConfig | None = None
     notes: str = ""
 
@@ -123,12 +158,14 @@ class ScenarioConfig:
                 f"{self.bounds_max}")
         if max(x1 - x0, y1 - y0) < self.resolution_m:
             raise ValueError(f"resolution_m {self.resolution_m} is larger than the floor")
-        names = [ob.name for ob in self.obstacles]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
-            raise ValueError(f"obstacles: duplicate name {dup[0]!r}")
-        problem = threshold_problem(self.threshold)
+        problem = grid_problem(self.bounds_min, self.bounds_max, self.resolution_m,
+                               self.robot_radius_m or 0.0)
         if problem:
+            raise ValueError(f"resolution_m: {problem}")
+        dup = first_duplicate(ob.name for ob in self.obstacles)
+        if dup is not None:
+            raise ValueError(f"obstacles: duplicate name {dup!r}")
+        if problem := threshold_problem(self.threshold):   # for a scenario made in code
             raise ValueError(f"threshold: {problem}")
         points = [("start", self.start), ("goal", self.goal), ("leak", self.leak)]
         points += [(f"route point {i + 1}", p) for i, p in enumerate(self.route)]

@@ -30,11 +30,15 @@ def shipped_path(folder: str, name: str) -> Path:
 
 
 def resolve(folder: str, path: str | Path | None, default: str) -> Path:
-    """A user path as given, a bare shipped name (``factory_grid.yaml``) or the default."""
+    """A user path as given, a bare shipped name (``factory_grid.yaml``) or the default.
+
+    Only a bare name missing from the working folder means a shipped file: a path with a folder
+    means that file, so a typo in it is an error rather than a silent run on the shipped one.
+    """
     if path is None:
         return shipped_path(folder, default)
     p = Path(path)
-    if p.exists():
+    if p.exists() or p.name != str(path):
         return p
     candidate = shipped_path(folder, p.name)
     return candidate if candidate.exists() else p

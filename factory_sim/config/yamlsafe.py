@@ -1,19 +1,40 @@
 """Safe YAML reading that keeps line numbers and refuses hostile input.
 
-Configuration files are read by composing the YAML node graph with PyYAML's safe loader, checking
-that graph (size after alias expansion, nesting depth, cycles, tags) and only then turning it into
-plain values. Mappings and sequences become `YamlMap` / `YamlList`, which are ordinary dicts and
-lists that also remember the file and the line of themselves and of each key or item, so that
+Configuration files are read by composing the YAML node graph with PyYAML's safe loader (its
+libyaml parser when installed), counting nodes and depth while composing, checking that graph
+(size after alias expansion, cycles, tags) and only then turning it into plain values. Only
+regular files are opened, without blocking, so a FIFO or a device is refused, not waited on.
+Mappings and sequences become `YamlMap` / `YamlList`, which are ordinary dicts and lists that
+also remember the file and the line of themselves and of each key or item, so that
 errors found later can point at the offending line.
 """
 
 from __future__ import annotations
 
 import os
+import stat
 from typing import Any
 
 import yaml
+from yaml.composer import Composer
+from yaml.constructor import SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+from yaml.resolver import Resolver
+
+from factory_sim.limits import MAX_YAML_NODES
+
+try:   # libyaml parses ~6x faster; composing stays in Python, where the budgets are counted
+    from yaml._yaml import CParser as _Parser
+except ImportError:   # pragma: no cover - PyYAML without libyaml
+    from yaml.parser import Parser
+    from yaml.reader import Reader
+    from yaml.scanner import Scanner
+
+    class _Parser(Reader, Scanner, Parser):   # type: ignore[no-redef]
+        def __init__(self, stream: str) -> None:
+            Reader.__init__(self, stream)
+            Scanner.__init__(self)
+            Parser.__init__(self)
 
 # Deepest nesting accepted: PyYAML composes recursively, so deeper input would exhaust the stack.
 MAX_DEPTH = 100
@@ -86,21 +107,30 @@ def _show_tag(tag: str) -> str:
     return "!!" + tag[len(_YAML):] if tag.startswith(_YAML) else tag
 
 
-class _Loader(yaml.SafeLoader):
-    """The safe loader with a nesting limit enforced while composing."""
+class _Loader(Composer, SafeConstructor, Resolver, _Parser):
+    """The safe loader with nesting and node-count limits enforced while composing, so an
+    oversized document is refused before it is built."""
 
-    def __init__(self, text: str, file: str) -> None:
-        super().__init__(text)
+    def __init__(self, text: str, file: str, max_nodes: int = MAX_YAML_NODES) -> None:
+        _Parser.__init__(self, text)
+        SafeConstructor.__init__(self)
+        Resolver.__init__(self)
+        Composer.__init__(self)
         self.file = file
         self.depth = 0
+        self.nodes = 0
+        self.max_nodes = max_nodes
 
     def compose_node(self, parent: Node | None, index: Any) -> Node:
         self.depth += 1
+        self.nodes += 1
         try:
-            if self.depth > MAX_DEPTH:
+            if self.depth > MAX_DEPTH or self.nodes > self.max_nodes:
                 mark = self.peek_event().start_mark
-                raise ConfigError(f"nested deeper than {MAX_DEPTH} levels", file=self.file,
-                                  line=mark.line + 1, column=mark.column + 1)
+                problem = (f"nested deeper than {MAX_DEPTH} levels" if self.depth > MAX_DEPTH
+                           else f"more than MAX_YAML_NODES = {self.max_nodes:,} nodes")
+                raise ConfigError(problem, file=self.file, line=mark.line + 1,
+                                  column=mark.column + 1)
             return super().compose_node(parent, index)
         finally:
             self.depth -= 1
@@ -133,8 +163,9 @@ def _check(root: Node, file: str, max_nodes: int) -> None:
             size[key] = 1 + sum(size[id(kid)] for kid in kids)
             depth[key] = 1 + max((depth[id(kid)] for kid in kids), default=0)
             if size[key] > max_nodes:
-                raise ConfigError(f"document expands to more than {max_nodes} nodes (alias bomb?)",
-                                  file=file, line=_line(node))
+                raise ConfigError(f"document expands to more than MAX_YAML_NODES = "
+                                  f"{max_nodes:,} nodes (alias bomb?)", file=file,
+                                  line=_line(node))
             if depth[key] > MAX_DEPTH:
                 raise ConfigError(f"nested deeper than {MAX_DEPTH} levels (through aliases)",
                                   file=file, line=_line(node))
@@ -220,19 +251,37 @@ class _Converter:
         return [self.value(n) for n in nodes]
 
 
+def read_regular(file: str, max_bytes: int) -> bytes:
+    """The first `max_bytes` + 1 bytes of a regular file; anything else is a `ConfigError`.
+
+    The file is opened without blocking and checked on its descriptor, so a FIFO (which would
+    wait for a writer) or a device (which may never end) is refused at once.
+    """
+    try:
+        fd = os.open(file, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as err:
+        raise ConfigError(f"cannot read file: {err.strerror}", file=file) from None
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        kind = "a folder" if stat.S_ISDIR(mode) else "not a regular file"
+        raise ConfigError(f"cannot read file: {kind}", file=file)
+    with os.fdopen(fd, "rb") as stream:
+        try:
+            return stream.read(max_bytes + 1)
+        except OSError as err:
+            raise ConfigError(f"cannot read file: {err.strerror}", file=file) from None
+
+
 def load_yaml(path: str | os.PathLike[str], *, max_bytes: int = 1_000_000,
-              max_nodes: int = 200_000) -> YamlMap:
+              max_nodes: int = MAX_YAML_NODES) -> YamlMap:
     """Read a YAML file whose top level is a mapping, refusing anything unsafe or malformed.
 
     Every refusal is a one-line `ConfigError`; nothing is constructed until the composed
     document has passed the size, depth, cycle and tag checks.
     """
     file = os.fspath(path)
-    try:
-        with open(file, "rb") as stream:
-            data = stream.read(max_bytes + 1)
-    except OSError as err:
-        raise ConfigError(f"cannot read file: {err.strerror}", file=file) from None
+    data = read_regular(file, max_bytes)
     if len(data) > max_bytes:
         raise ConfigError(f"file is larger than the limit of {max_bytes} bytes", file=file)
     try:
@@ -241,7 +290,7 @@ def load_yaml(path: str | os.PathLike[str], *, max_bytes: int = 1_000_000,
         raise ConfigError("file is not valid UTF-8", file=file,
                           line=data.count(b"\n", 0, err.start) + 1) from None
     try:
-        loader = _Loader(text, file)
+        loader = _Loader(text, file, max_nodes)
         root = loader.get_single_node()
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark

@@ -17,9 +17,15 @@ from typing import Literal
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from factory_sim.limits import MAX_ROUTE_SAMPLES
+
 _ALPHA = 0.5
 _DENSE_PER_SPACING = 20
 _CHUNK = 1024
+
+
+class RouteTooLong(ValueError):
+    """A route whose dense evaluation would need more than MAX_ROUTE_SAMPLES points."""
 
 
 def spline_route(start_xy: Sequence[float], waypoints: Sequence[Sequence[float]],
@@ -39,6 +45,13 @@ def spline_route(start_xy: Sequence[float], waypoints: Sequence[Sequence[float]]
     if len(controls) == 1:
         return controls
     step = spacing_m / _DENSE_PER_SPACING
+    chords = np.linalg.norm(np.diff(controls, axis=0), axis=1)
+    # Catmull-Rom evaluates every stretch as finely as the longest; the cubic along the length.
+    samples = (len(chords) * chords.max() if method == "catmull_rom" else chords.sum()) / step
+    if samples > MAX_ROUTE_SAMPLES:
+        raise RouteTooLong(f"{len(chords)} stretches up to {chords.max():.1f} m long need "
+                           f"{samples:,.0f} spline points every {step:g} m, more than "
+                           f"MAX_ROUTE_SAMPLES = {MAX_ROUTE_SAMPLES:,}")
     dense = _catmull_rom(controls, step) if method == "catmull_rom" else _cubic(controls, step)
     return _resample(dense, spacing_m)
 
