@@ -17,17 +17,10 @@ import simpy
 from factory_sim.cli import main
 from factory_sim.competition import arrangements, run_round
 from factory_sim.hil import builds
+from factory_sim.hil.frames import OUTPUTS, OUTPUTS_PAYLOAD, FrameReader, decode_outputs
 from factory_sim.hil.kit_robot import STEP_S, KitRobot, WheelErrors
 from factory_sim.hil.line_sensors import SPOT_DIAMETER_M, LineField
-from factory_sim.hil.link import (
-    FirmwareLink,
-    FirmwareOutputs,
-    FrameReader,
-    LinkClosed,
-    decode_reply,
-    frame,
-    sensor_frame,
-)
+from factory_sim.hil.link import FirmwareLink, LinkClosed
 from factory_sim.hil.round_loop import run_hil_round
 from factory_sim.hil.shop import Shop
 from factory_sim.parts import PartType
@@ -168,65 +161,10 @@ def test_a_part_put_back_on_its_place_is_placed_there(kit_agv, shop):
 
 # --- the link --------------------------------------------------------------------------------
 
-def test_frames_are_a_letter_and_eight_hex_digits_and_garbage_is_counted():
-    reader = FrameReader()
-    got = reader.feed(b"M000000C8Q" + b"FFFFFF38" + b"\nzz12L00000001#X0000")
-    got += reader.feed(b"0002s00010000\n")
-    assert got == [("M", 200), ("Q", 0xFFFFFF38), ("L", 1), ("X", 2), ("s", 0x10000)]
-    assert reader.dropped == 3   # 'z' broken off by 'z', 'z12' by 'L', '#'
-    assert frame("M", -200) == b"MFFFFFF38"
-    assert sensor_frame([0, 0.25, 1, 0.3, 0], True) == 1 << 31 | 63 << 12 | 19 << 18 | 16 << 6
-
-
-FAKE = """
-import sys, time
-sys.stdout.write("M00000038Q0000zzzz\\n")   # truncated frames, then no state frame
-sys.stdout.flush()
-sys.stdin.readline()
-sys.stdin.readline()
-sys.stdout.write("M00000038Q00000038L00000000X00000000K00000000s02000000\\n")
-sys.stdout.flush()
-sys.stdin.readline()
-"""
-
-
-def test_a_garbled_or_missing_reply_is_counted_and_never_hangs_the_loop():
-    with FirmwareLink([sys.executable, "-c", FAKE], timeout_s=0.5) as link:
-        assert link.exchange([0] * 5, False, 0) is None   # garbage, then silence
-        assert link.timeouts == 1 and link.dropped >= 2
-        out = link.exchange([0] * 5, False, 0)          # the reply to step 2
-        assert (out.left_pwm, out.right_pwm, out.state) == (56, 56, "running")
-        with pytest.raises(LinkClosed):
-            for _ in range(3):
-                link.exchange([0] * 5, False, 0)
-
-
-def test_a_firmware_that_chatters_without_ending_its_reply_is_timed_out():
-    chatter = "import sys\nwhile True: sys.stdout.write('M00000038'); sys.stdout.flush()"
-    with FirmwareLink([sys.executable, "-c", chatter], timeout_s=0.3) as link:
-        assert link.exchange([0] * 5, False, 0) is None and link.timeouts == 1
-
-
 def test_a_firmware_that_stops_reading_is_a_closed_link():
     with FirmwareLink([sys.executable, "-c", "import time; time.sleep(30)"],
                       timeout_s=0.3) as link, pytest.raises(LinkClosed):
         link.send(b" " * 1_000_000)   # more than any pipe holds
-
-
-@needs_host_tools
-def test_the_host_build_drops_garbled_frames_and_keeps_stepping(firmware_dir):
-    """Garbage and a truncated frame cost the firmware frames, not steps; its count comes back
-    in the K frame, and each reply echoes its step's sequence number."""
-    on_line = sensor_frame([0, 0.3, 1, 0.3, 0], False)
-    steps = [frame("I", on_line) + frame("t", 0) + frame("G", 1),
-             b"#garbage# I0000" + frame("I", on_line) + frame("G", 2),
-             frame("I", on_line) + frame("t", 0) + frame("G", 3)]
-    p = subprocess.run(hil(firmware_dir), input=b"\n".join(steps) + b"\n", capture_output=True,
-                       timeout=10, check=True)
-    replies = [dict(FrameReader().feed(line)) for line in p.stdout.splitlines()]
-    assert [r["s"] >> 24 for r in replies] == [1, 2, 3]
-    assert [r["M"] for r in replies] == [56, 56, 56]   # on the line: straight on
-    assert replies[0]["K"] == 0 and replies[1]["K"] > 0 and replies[2]["K"] == replies[1]["K"]
 
 
 # --- rounds in the loop ----------------------------------------------------------------------
@@ -354,11 +292,11 @@ def avr_round(job):
     firmware_dir, boxes = job
     r = run_hil_round(builds.firmware_command("avr", "sw", firmware_dir), 3, boxes,
                       firmware="avr", record=True)
-    inputs = b"".join(data + b"\n" for data, _ in r.transcript)
+    inputs = b"".join(data for data, _ in r.transcript)
     host = subprocess.run(hil(firmware_dir), input=inputs, capture_output=True, timeout=60,
-                          check=True).stdout.splitlines()
-    replayed = [as_frames(decode_reply(dict(FrameReader().feed(line)), FirmwareOutputs()))
-                for line in host]
+                          check=True).stdout
+    replayed = [as_frames(decode_outputs(f.payload))
+                for f in FrameReader(OUTPUTS_PAYLOAD).feed(host) if f.kind == OUTPUTS]
     return (boxes, r.score, r.max_score, r.finished, r.firmware,
             [as_frames(out) for _, out in r.transcript], replayed)
 

@@ -139,7 +139,8 @@ def cmd_round(args) -> int:
                 path = path.with_name(f"{path.stem}_r{r.round}{path.suffix}")
             animate_run(r.event_log, floor, path, title=f"Round {r.round} {r.boxes}, "
                         f"{r.agvs} AGV", progress=progress_bar(f"animating {path.name}"))
-    return 0
+    # a firmware link that was lost or closed: its rounds are kept above, the run failed
+    return 1 if args.firmware is not None and any("reason" in r.firmware for r in results) else 0
 
 
 def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
@@ -168,9 +169,11 @@ def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
                for n in rounds]
     for r in results:   # the table shows the score; say why a round stopped short
         status = r.firmware
-        if status["state"] != "running":
-            print(f"round {r.round}: the firmware stopped ({status['state']}) "
-                  f"{status['steps'] * STEP_S:.1f} s into the round; scored as it stood"
+        at = f"{status['steps'] * STEP_S:.1f} s into the round; scored as it stood"
+        if "reason" in status:
+            print(f"round {r.round}: {status['reason']}, {at}", file=sys.stderr)
+        elif status["state"] != "running":
+            print(f"round {r.round}: the firmware stopped ({status['state']}) {at}"
                   + (" (it picks from a machine as it arrives: a part still being processed "
                      "is not there)" if delay is not None else ""), file=sys.stderr)
     return results

@@ -62,10 +62,26 @@ def make_build(kind: str, start: str, firmware_dir: Path | None = None) -> None:
                               f"{last}")
 
 
+#: the sources of the link's two ends: a build older than these may speak an older frame format
+LINK_SOURCES = ("src/frames.h", "src/frames.c", "src/hal_link.c", "src/link.h")
+HARNESS_SOURCES = ("sim/hil_avr.c",)
+
+
+def _older_than_its_link(files: tuple[Path, ...], folder: Path) -> bool:
+    """Whether a build predates the link sources it is made from (when they are there)."""
+    for f, names in zip(files, (LINK_SOURCES,) if len(files) == 1 else
+                        (HARNESS_SOURCES, LINK_SOURCES), strict=True):
+        sources = [folder / n for n in names if (folder / n).is_file()]
+        if sources and f.stat().st_mtime < max(p.stat().st_mtime for p in sources):
+            return True
+    return False
+
+
 def firmware_command(kind: str, start: str, firmware_dir: Path | None = None,
                      build: bool = False) -> list[str]:
-    """The command that runs firmware `kind` in the loop. A build not made yet is made when
-    `build` is set; otherwise, or when it cannot be made, FirmwareMissing says how to make it."""
+    """The command that runs firmware `kind` in the loop. A build not made yet, or older than
+    the link's sources, is made when `build` is set; otherwise, or when it cannot be made,
+    FirmwareMissing says how to make it."""
     if kind not in KINDS:
         raise ValueError(f"--firmware: {kind!r} is not a firmware build (use host or avr)")
     if kind == "host":
@@ -73,7 +89,7 @@ def firmware_command(kind: str, start: str, firmware_dir: Path | None = None,
     else:
         files = avr_files(start, firmware_dir)
     missing = [f for f in files if not f.is_file()]
-    if missing and build:
+    if build and (missing or _older_than_its_link(files, firmware_dir or FIRMWARE_DIR)):
         make_build(kind, start, firmware_dir)
         missing = [f for f in files if not f.is_file()]
     if missing:

@@ -33,7 +33,7 @@ from factory_sim.results import EventLog
 
 from .kit_robot import STEP_S, KitRobot, WheelErrors
 from .line_sensors import LineField
-from .link import FirmwareLink, FirmwareOutputs, LinkClosed
+from .link import REPLY_TIMEOUT_S, FirmwareLink, LinkClosed, LinkLost, SerialNoise
 from .shop import Shop
 
 IDEAL = WheelErrors()
@@ -59,9 +59,12 @@ def run_hil_round(command: list[str], round: int = 3, boxes: str | None = None,
                   floor: Floor | None = None, robot: AgvConfig | None = None,
                   errors: WheelErrors = IDEAL, delay: DelayConfig | None = None,
                   limit_s: float = SLOT_S, firmware: str = "host",
-                  timeout_s: float = 2.0, record: bool = False) -> HilRoundResult:
+                  timeout_s: float | None = None, record: bool = False,
+                  noise: SerialNoise | None = None) -> HilRoundResult:
     """Run one round with the firmware started by `command` driving the kit robot; `record`
-    keeps the link's transcript in the result."""
+    keeps the link's transcript in the result, `noise` garbles the link's bytes. A link that
+    closes or is given up ends the round where it stands, scored as it stood, with the reason
+    in `firmware`."""
     if rules not in RULES:
         raise RoundError(f"--rules: {rules!r} is not a rule set (use 2019 or 2022)")
     if floor is None:
@@ -82,17 +85,18 @@ def run_hil_round(command: list[str], round: int = 3, boxes: str | None = None,
     s = floor.starts[start]
     kit = KitRobot(agv, (*s.at, math.radians(s.heading_deg)), errors, rng)
     track = [kit.pose[:2]]
-    with FirmwareLink(command, timeout_s, record) as link:
+    with FirmwareLink(command, timeout_s or REPLY_TIMEOUT_S, record, noise) as link:
         status = {"kind": firmware, "state": "running", "steps": 0}
         env.process(_control(link, kit, shop, LineField(floor.layout), len(types),
                              round_steps(limit_s), track, status))
         try:
             env.run()
         except LinkClosed as err:
-            status["state"] = f"link closed: {err}"
+            status |= {"state": "link lost" if isinstance(err, LinkLost) else "link closed",
+                       "reason": str(err)}
     status |= {"slip": errors.slip, "mismatch": errors.mismatch, "frames_dropped": link.dropped,
                "frames_dropped_by_firmware": link.last.dropped, "timeouts": link.timeouts,
-               "stale_replies": link.stale}
+               "stale_replies": link.stale, "resends": link.resends}
 
     return HilRoundResult(
         round=round, agvs=1, rules=rules, seed=seed, start=start,
@@ -106,10 +110,9 @@ def _control(link: FirmwareLink, kit: KitRobot, shop: Shop, lines: LineField, pa
              steps: int, track: list, status: dict):
     """The control loop, a process on the plant's clock: sense, exchange frames, act, move;
     until the firmware stops, every part is delivered or the slot is over."""
-    out = FirmwareOutputs()
     env = shop.plant.env
     for _ in range(steps):
-        out = link.exchange(lines.read(kit.pose), shop.touch(kit), shop.tag(kit)) or out
+        out = link.exchange(lines.read(kit.pose), shop.touch(kit), shop.tag(kit))
         status["steps"] += 1
         if out.state != "running":
             status["state"] = out.state

@@ -1,26 +1,60 @@
-/* The hardware in the loop: a simulator plays the robot's hardware over the kit's HiL frames,
- * one exchange per 40 ms step (docs/firmware.md lists the channels).
- *   sim -> firmware:  I  IR1..IR5 as 6-bit darkness (IR1 in bits 0-5 ... IR5 in 24-29),
- *                        the microswitch in bit 31
- *                     t  the tag type the RFID reader sees (0 when none)
- *                     G  go: one control step; the value is the step's sequence number
- *   firmware -> sim:  M, Q  left and right motor PWM, -255..255 (two's complement)
- *                     L  magnet;  X  crossings counted;  K  frames dropped so far
- *                     s  state | route << 8 | action << 16 | sequence << 24, last of the step
- * Inputs hold their last value when a frame is lost. */
+/* The hardware in the loop: a simulator plays the robot's hardware over the HiL frames
+ * (frames.h), one exchange per 40 ms step (docs/firmware.md lists the fields).
+ *   sim -> firmware:  I  IR1..IR5 as 6-bit darkness (0..63), the microswitch (0/1), the tag
+ *                        type the RFID reader sees (0..4, 0 when none); the sequence number
+ *                        is the step's
+ *   firmware -> sim:  O  left and right motor PWM (-255..255), magnet, crossings counted,
+ *                        state, route, action, frames dropped so far; the step's sequence
+ *                        number
+ *                     N  a frame was dropped: send it again (the frames dropped so far)
+ * A frame that fails its check or holds a value out of range is dropped, counted and asked for
+ * again, never applied. Inputs that come again with the last step's sequence number (the
+ * reply to them was lost) get that step's reply again: each step is taken exactly once. */
 #include "frames.h"
 #include "hal.h"
 #include "link.h"
 #include "motor.h"
 
-#define SENSOR_BITS 6u
 #define SENSOR_MAX 63u
-#define TOUCH_BIT 31u
 
 static frame_reader_t reader;
-static uint32_t sensed;   /* the last I frame */
-static uint8_t tag;
-static uint8_t sequence;
+static agv_outputs_t replied;   /* the last step's outputs */
+static bool stepped;            /* whether there was a last step */
+static uint8_t sequence;        /* its sequence number */
+
+static void put_word(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)(v >> 8);
+    p[1] = (uint8_t)v;
+}
+
+static void send(uint8_t kind, const agv_outputs_t *out)
+{
+    uint8_t p[FRAME_OUTPUTS_PAYLOAD] = {0};
+    if (out != 0) {
+        put_word(p, (uint16_t)motor_pwm(out->left_mmps));
+        put_word(p + 2, (uint16_t)motor_pwm(out->right_mmps));
+        p[4] = out->magnet;
+        p[5] = out->crossings;
+        p[6] = out->state;
+        p[7] = out->route;
+        p[8] = out->action;
+    }
+    put_word(p + 9, reader.dropped);
+    frame_write(kind, sequence, p, FRAME_OUTPUTS_PAYLOAD, link_putc);
+    link_flush();
+}
+
+static bool inputs_in_range(const uint8_t *p)
+{
+    uint8_t i;
+    for (i = 0; i < LINE_SENSORS; i++) {
+        if (p[i] > SENSOR_MAX) {
+            return false;
+        }
+    }
+    return p[5] <= 1u && p[6] <= PART_UNKNOWN;
+}
 
 void hal_init(void)
 {
@@ -29,49 +63,44 @@ void hal_init(void)
 
 bool hal_read_inputs(agv_inputs_t *in, bool read_part)
 {
-    uint8_t i;
+    const uint8_t *p = frame_payload(&reader);
+    uint8_t i, got;
     for (;;) {
         int c = link_getc();
         if (c < 0) {
             return false;
         }
-        if (!frame_feed(&reader, (char)c)) {
-            continue;
+        got = frame_feed(&reader, (uint8_t)c);
+        if (got == FRAME_OK && (frame_kind(&reader) != FRAME_KIND_INPUTS
+                                || !inputs_in_range(p))) {
+            reader.dropped++;
+            got = FRAME_BAD;
         }
-        if (reader.channel == 'I') {
-            sensed = reader.value;
-        } else if (reader.channel == 't') {
-            tag = (uint8_t)(reader.value > PART_UNKNOWN ? PART_UNKNOWN : reader.value);
-        } else if (reader.channel == 'G') {
-            sequence = (uint8_t)reader.value;
+        if (got == FRAME_BAD) {
+            send(FRAME_KIND_ASK_AGAIN, 0);
+        } else if (got == FRAME_OK && stepped && frame_sequence(&reader) == sequence) {
+            send(FRAME_KIND_OUTPUTS, &replied);   /* its reply was lost: the same again */
+        } else if (got == FRAME_OK) {
             break;
-        } else {
-            reader.dropped++;   /* a channel this firmware does not take */
         }
     }
+    sequence = frame_sequence(&reader);
     for (i = 0; i < LINE_SENSORS; i++) {
-        uint32_t v = (sensed >> (SENSOR_BITS * i)) & SENSOR_MAX;
-        in->line[i] = (uint16_t)(v * 1023u / SENSOR_MAX);
+        in->line[i] = (uint16_t)(p[i] * 1023u / SENSOR_MAX);
     }
-    in->touch = (sensed >> TOUCH_BIT) & 1u;
-    in->part = read_part ? tag : PART_MISSING;
+    in->touch = p[5] != 0u;
+    in->part = read_part ? p[6] : PART_MISSING;
     return true;
 }
 
 void hal_write_outputs(const agv_outputs_t *out)
 {
-    frame_write('M', (uint32_t)(int32_t)motor_pwm(out->left_mmps), link_putc);
-    frame_write('Q', (uint32_t)(int32_t)motor_pwm(out->right_mmps), link_putc);
-    frame_write('L', out->magnet, link_putc);
-    frame_write('X', out->crossings, link_putc);
-    frame_write('K', reader.dropped, link_putc);
-    frame_write('s', (uint32_t)out->state | (uint32_t)out->route << 8
-                     | (uint32_t)out->action << 16 | (uint32_t)sequence << 24, link_putc);
-    link_putc('\n');
-    link_flush();
+    replied = *out;
+    stepped = true;
+    send(FRAME_KIND_OUTPUTS, out);
 }
 
 void hal_wait_step(void)
 {
-    /* the simulator paces the steps: each G frame is one */
+    /* the simulator paces the steps: each inputs frame is one */
 }

@@ -337,45 +337,129 @@ static void test_every_table_has_a_route_from_the_start_to_each_slot(void)
     CHECK(route_offset[ROUTE_COUNT] == ROUTE_ACTION_BYTES);
 }
 
-static char written[16];
+static uint8_t written[32];
 static unsigned written_len;
 
 static void put(char c)
 {
-    written[written_len++] = c;
-}
-
-/* Feed a string; the number of frames it completes, the last one left in the reader. */
-static unsigned feed(frame_reader_t *r, const char *text)
-{
-    unsigned frames = 0;
-    while (*text) {
-        frames += frame_feed(r, *text++);
+    if (written_len < sizeof written) {
+        written[written_len++] = (uint8_t)c;
     }
-    return frames;
 }
 
-static void test_frames_are_a_channel_letter_and_eight_hex_digits(void)
+static const uint8_t INPUTS[FRAME_INPUTS_PAYLOAD] = {0, 63, 0, 17, 0, 1, 0};   /* zeros too */
+
+static void write_inputs(uint8_t sequence)
 {
-    frame_reader_t r = {0, 0, 0, 0};
     written_len = 0;
-    frame_write('M', (uint32_t)-200, put);
-    CHECK(written_len == 9 && memcmp(written, "MFFFFFF38", 9) == 0);
-    CHECK(feed(&r, "G0000002A") == 1 && r.channel == 'G' && r.value == 42u && r.dropped == 0);
-    CHECK(feed(&r, "\r\nI00000001 t00000003") == 2 && r.channel == 't' && r.value == 3u);
-    CHECK(r.dropped == 0);
+    frame_write(FRAME_KIND_INPUTS, sequence, INPUTS, FRAME_INPUTS_PAYLOAD, put);
 }
 
-static void test_garbled_and_truncated_frames_are_dropped_and_counted(void)
+/* Feed bytes; the good frames they end, and the drops they show in *bad. */
+static unsigned feed(frame_reader_t *r, const uint8_t *bytes, unsigned n, unsigned *bad)
 {
-    frame_reader_t r = {0, 0, 0, 0};
-    CHECK(feed(&r, "#") == 0 && r.dropped == 1);              /* not a channel */
-    CHECK(feed(&r, "I0000") == 0);
-    CHECK(feed(&r, "G00000005") == 1 && r.dropped == 2);      /* I broken off by G */
-    CHECK(r.channel == 'G' && r.value == 5u);
-    CHECK(feed(&r, "I0a") == 0 && r.dropped == 3);            /* lower-case is not hex */
-    CHECK(feed(&r, "A") == 0 && r.dropped == 4);              /* A-F are digits, not channels */
-    CHECK(feed(&r, "\nG00000006") == 1 && r.value == 6u && r.dropped == 4);
+    unsigned ok = 0, i;
+    for (i = 0; i < n; i++) {
+        uint8_t got = frame_feed(r, bytes[i]);
+        ok += got == FRAME_OK;
+        *bad += got == FRAME_BAD;
+    }
+    return ok;
+}
+
+static void test_the_crc_is_crc16_ccitt_false(void)
+{
+    CHECK(frame_crc((const uint8_t *)"123456789", 9) == 0x29B1u);   /* its check value */
+    CHECK(frame_crc((const uint8_t *)"", 0) == 0xFFFFu);
+}
+
+static void test_a_frame_is_cobs_between_zeros_and_reads_back(void)
+{
+    frame_reader_t r;
+    unsigned i, bad = 0;
+    memset(&r, 0, sizeof r);
+    write_inputs(0);
+    CHECK(written_len == FRAME_RX_ENCODED + 2u);
+    CHECK(written[0] == 0u && written[written_len - 1u] == 0u);
+    for (i = 1; i + 1u < written_len; i++) {
+        CHECK(written[i] != 0u);   /* the payload's and sequence's zeros are escaped */
+    }
+    CHECK(feed(&r, written, written_len, &bad) == 1 && bad == 0 && r.dropped == 0);
+    CHECK(frame_kind(&r) == FRAME_KIND_INPUTS && frame_sequence(&r) == 0u);
+    CHECK(memcmp(frame_payload(&r), INPUTS, FRAME_INPUTS_PAYLOAD) == 0);
+}
+
+/* Every garbled byte of a frame, to every other value: the frame is dropped and counted, never
+ * taken, and the next frame reads as sent. */
+static void test_any_garbled_byte_drops_the_frame_and_the_next_one_reads(void)
+{
+    frame_reader_t r;
+    uint8_t good[32], bad_frame[32];
+    unsigned n, i, v, taken = 0, missed = 0, uncounted = 0, bad;
+    memset(&r, 0, sizeof r);
+    write_inputs(7);
+    n = written_len;
+    memcpy(good, written, n);
+    for (i = 0; i < n; i++) {
+        for (v = 1; v < 256u; v++) {
+            uint16_t before = r.dropped;
+            bad = 0;
+            memcpy(bad_frame, good, n);
+            bad_frame[i] ^= (uint8_t)v;
+            taken += feed(&r, bad_frame, n, &bad);
+            uncounted += bad == 0 || r.dropped == before;
+            missed += feed(&r, good, n, &bad) != 1 || frame_sequence(&r) != 7u;
+        }
+    }
+    CHECK(taken == 0 && uncounted == 0 && missed == 0);
+}
+
+static void test_garbage_and_overlong_frames_are_dropped_and_the_reader_resyncs(void)
+{
+    frame_reader_t r;
+    uint8_t noise[2000], good[32];
+    uint32_t lcg = 12345u;
+    unsigned i, n, bad = 0;
+    memset(&r, 0, sizeof r);
+    for (i = 0; i < sizeof noise; i++) {
+        lcg = lcg * 1103515245u + 12345u;
+        noise[i] = (uint8_t)(lcg >> 16);
+    }
+    write_inputs(9);
+    n = written_len;
+    memcpy(good, written, n);
+    CHECK(feed(&r, noise, sizeof noise, &bad) == 0 && bad > 0 && r.dropped == bad);
+    CHECK(feed(&r, good, n, &bad) == 1 && frame_sequence(&r) == 9u);
+    /* a frame that lost its end: dropped at the first byte too many, not at the next zero */
+    bad = 0;
+    for (i = 0; i < FRAME_RX_ENCODED; i++) {
+        CHECK(frame_feed(&r, 0x55u) == FRAME_NONE);
+    }
+    CHECK(frame_feed(&r, 0x55u) == FRAME_BAD);
+    CHECK(feed(&r, noise, 10, &bad) == 0 && bad == 0);   /* skipped to the next zero */
+    CHECK(feed(&r, good, n, &bad) == 1 && bad == 0);
+}
+
+/* A frame with a good CRC and COBS, of another format version. */
+static void test_a_frame_of_another_version_is_dropped(void)
+{
+    frame_reader_t r;
+    uint8_t frame[FRAME_RX_ENCODED + 2u], version;
+    unsigned bad = 0, ok = 0;
+    memset(&r, 0, sizeof r);
+    for (version = FRAME_VERSION - 1u; version <= FRAME_VERSION; version++) {
+        uint8_t body[] = {version, FRAME_KIND_INPUTS, 5, 1, 2, 3, 4, 5, 1, 2, 0, 0};
+        uint16_t crc = frame_crc(body, sizeof body - 2u);
+        body[10] = (uint8_t)(crc >> 8);
+        body[11] = (uint8_t)crc;
+        CHECK(body[10] != 0u && body[11] != 0u);   /* so COBS is one block */
+        frame[0] = 0;
+        frame[1] = sizeof body + 1u;
+        memcpy(frame + 2, body, sizeof body);
+        frame[sizeof frame - 1u] = 0;
+        ok += feed(&r, frame, sizeof frame, &bad);
+    }
+    CHECK(ok == 1 && bad == 1 && frame_sequence(&r) == 5u);   /* version 2 only */
 }
 
 static void test_a_wheel_speed_is_a_signed_pwm_duty(void)
@@ -397,8 +481,11 @@ int main(void)
     test_bad_tables_and_lost_lines_stop_with_an_error();
     test_the_round_takes_each_part_where_its_type_goes();
     test_every_table_has_a_route_from_the_start_to_each_slot();
-    test_frames_are_a_channel_letter_and_eight_hex_digits();
-    test_garbled_and_truncated_frames_are_dropped_and_counted();
+    test_the_crc_is_crc16_ccitt_false();
+    test_a_frame_is_cobs_between_zeros_and_reads_back();
+    test_any_garbled_byte_drops_the_frame_and_the_next_one_reads();
+    test_garbage_and_overlong_frames_are_dropped_and_the_reader_resyncs();
+    test_a_frame_of_another_version_is_dropped();
     test_a_wheel_speed_is_a_signed_pwm_duty();
     printf("%u passed, %u failed\n", passed, failed);
     return failed ? EXIT_FAILURE : EXIT_SUCCESS;
