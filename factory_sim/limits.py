@@ -45,3 +45,7 @@ MAX_ROUTE_SAMPLES = 1_000_000
 MAX_CONTROL_STEPS = 2_160_000
 MAX_GAS_SENSORS = 16
 MAX_SEED = 2**63 - 1     # seeds are stored and compared as 64-bit integers
+HIL_MAX_TIMEOUTS = 3    # waits in a row for one firmware reply: a dead link would cost a wait a
+                        # step, hours a round; a live one, even garbled, answers within one
+HIL_MAX_RESENDS = 32    # inputs sent again within one wait on bad replies: a babbling firmware
+                        # gets no more; 1 % garbled bytes spoil a reply in 6, 32 in a row never
