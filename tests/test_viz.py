@@ -9,9 +9,11 @@ from factory_sim.replay import Replay
 def test_replay_puts_each_agv_on_its_route_at_the_logged_times(field):
     r = run_round(3, "RGBB", 2, floor=field)
     replay = Replay(list(r.event_log), field)
+    starts = {s.node for s in field.starts.values()}
     for e in r.event_log:
         if e["kind"] == "move":
-            assert replay.agv_at(e["agv"], e["until"]) == field.pos[e["to"]]
+            if e["to"] not in starts:   # reaching a start area, it leaves the field at once
+                assert replay.agv_at(e["agv"], e["until"]) == field.pos[e["to"]]
             mid = replay.agv_at(e["agv"], (e["t"] + e["until"]) / 2)
             a, b = field.pos[e["node"]], field.pos[e["to"]]
             assert math.isclose(math.dist(a, mid) + math.dist(mid, b), math.dist(a, b))
