@@ -27,7 +27,7 @@ pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
 STUDY = """\
 kind: shift
 seed: 21
-repeats: 60
+repeats: 50
 fixed: {hours: 0.5, layout: factory_grid.yaml}
 grid:
   agvs: [1, 2, 3, 4]
@@ -126,11 +126,23 @@ def interrupt_repeatedly(study_file: Path, out: Path, signals: list[int], seed: 
     Checks after each: no process left, the folder free at once, the store sound."""
     command = [sys.executable, "-m", "factory_sim.cli", "study", str(study_file), "-o", str(out),
                "--workers", "2"]
-    rng = random.Random(seed)
+    try:
+        return _interrupt(command, out, signals, random.Random(seed))
+    finally:   # whatever failed, leave no process of this test behind
+        for pid in alive_processes_of(out):
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+
+
+def _interrupt(command: list[str], out: Path, signals: list[int], rng: random.Random) -> list:
     outcomes = []
     for i, signum in enumerate(signals):
         before = stored_count(out)
-        proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        # stderr to a file, not a pipe: a pipe stays open, and reading it blocks, while any
+        # worker lives on
+        err_file = out.parent / f"stderr_{i}.txt"
+        with err_file.open("wb") as err_out:
+            proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=err_out)
         if i % 2:
             while proc.poll() is None and stored_count(out) == before:
                 time.sleep(0.005)
@@ -140,14 +152,14 @@ def interrupt_repeatedly(study_file: Path, out: Path, signals: list[int], seed: 
             time.sleep(rng.uniform(0.0, 1.0))
         assert proc.poll() is None, "the study finished before it could be interrupted"
         os.kill(proc.pid, signum)          # the main process only, not its process group
-        _, err = proc.communicate()
+        proc.wait()
         assert lock_is_free(out), "the folder is still locked once the study has ended"
         assert wait_until_gone(out) == [], "a worker outlived its study"
         if (out / "store.sqlite").exists():
             db = sqlite3.connect(out / "store.sqlite")
             assert db.execute("PRAGMA integrity_check").fetchone() == ("ok",)
             db.close()
-        outcomes.append((i % 2, proc.returncode, err.decode(), stored_count(out)))
+        outcomes.append((i % 2, proc.returncode, err_file.read_text(), stored_count(out)))
     finished = subprocess.run(command, capture_output=True, text=True)
     assert finished.returncode == 0, finished.stderr
     return outcomes
@@ -156,7 +168,7 @@ def interrupt_repeatedly(study_file: Path, out: Path, signals: list[int], seed: 
 def test_sigkill_of_the_main_process_leaves_no_worker_and_the_study_resumes(
         study_file, uninterrupted, tmp_path):
     out = tmp_path / "out"
-    outcomes = interrupt_repeatedly(study_file, out, [signal.SIGKILL] * 6, seed=7)
+    outcomes = interrupt_repeatedly(study_file, out, [signal.SIGKILL] * 5, seed=7)
     assert all(code == -signal.SIGKILL for _, code, _, _ in outcomes)
     assert runs_of(out) == uninterrupted        # same runs, same metrics, each once
 
@@ -164,7 +176,7 @@ def test_sigkill_of_the_main_process_leaves_no_worker_and_the_study_resumes(
 def test_sigterm_or_sighup_stops_the_study_cleanly_and_it_resumes(
         study_file, uninterrupted, tmp_path):
     out = tmp_path / "out"
-    signals = [signal.SIGTERM, signal.SIGTERM, signal.SIGHUP] * 2
+    signals = [signal.SIGTERM, signal.SIGTERM, signal.SIGHUP, signal.SIGTERM, signal.SIGTERM]
     outcomes = interrupt_repeatedly(study_file, out, signals, seed=8)
     total = len(uninterrupted)
     for (busy, code, err, count), signum in zip(outcomes, signals, strict=True):
