@@ -57,7 +57,7 @@ def cmd_study(args) -> int:
     check_backend(args.dask)
     if args.dry_run:
         stored = 0
-        if (Path(args.output) / STORE_NAME).is_file():
+        if (Path(args.output) / STORE_NAME).exists():
             with ResultStore(args.output, create=False) as store:
                 store.check_kind(study)
                 stored = len(store.finished_keys() & set(study.keys))

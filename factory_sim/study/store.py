@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from .spec import Study, repeat_seed
+from .store_check import DamagedStore, check_store
 
 STORE_NAME = "store.sqlite"
 LOCK_NAME = ".study.lock"
@@ -79,17 +80,22 @@ class ResultStore:
         self.path = self.folder / STORE_NAME
         if self.folder.exists() and not self.folder.is_dir():
             raise StoreError(f"{self.folder}: is a file, not a folder for results")
-        if not create and not self.path.is_file():
+        if self.path.exists() and not self.path.is_file():
+            raise StoreError(f"{self.path}: not a result store (not a file)")
+        if not create and not self.path.exists():
             raise StoreError(f"{self.folder}: no study results here (no {STORE_NAME})")
+        if self.path.exists():   # checked before anything is written to it
+            try:
+                check_store(self.path, planned=not create)
+            except DamagedStore as err:
+                raise StoreError(f"{self.path}: {err}; nothing in it was changed") from None
         self.folder.mkdir(parents=True, exist_ok=True)
         self._lock = None
-        try:
-            self.db = sqlite3.connect(self.path, isolation_level=None)
+        self.db = _Connection(self.path)
+        if create:
             self.db.execute("PRAGMA journal_mode=WAL")
             self.db.execute("PRAGMA synchronous=NORMAL")
-            self.db.executescript(SCHEMA)
-        except sqlite3.DatabaseError as err:
-            raise StoreError(f"{self.path}: not a result store ({err})") from None
+            self.db.execute_script(f"BEGIN; {SCHEMA} COMMIT;")
 
     def close(self) -> None:
         self.db.close()
@@ -196,10 +202,37 @@ class ResultStore:
         return _Transaction(self.db)
 
 
+class _Connection:
+    """The store's SQLite connection, where any SQLite error (a disk that fills, damage that
+    appears while a study runs) is a `StoreError` naming the file. Queries return their rows."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self._db = self._call(sqlite3.connect, path, isolation_level=None)
+
+    def _call(self, fn, *args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except sqlite3.DatabaseError as err:
+            raise StoreError(f"{self.path}: not a sound result store ({err})") from None
+
+    def execute(self, sql: str, args=()) -> list[tuple]:
+        return self._call(lambda: self._db.execute(sql, args).fetchall())
+
+    def executemany(self, sql: str, rows) -> None:
+        self._call(self._db.executemany, sql, rows)
+
+    def execute_script(self, sql: str) -> None:
+        self._call(self._db.executescript, sql)
+
+    def close(self) -> None:
+        self._db.close()
+
+
 class _Transaction:
     """BEGIN ... COMMIT, or ROLLBACK when the block raises."""
 
-    def __init__(self, db: sqlite3.Connection) -> None:
+    def __init__(self, db: _Connection) -> None:
         self.db = db
 
     def __enter__(self) -> None:
