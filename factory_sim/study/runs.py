@@ -118,6 +118,29 @@ def _patrol(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
             "collisions": r.collisions, "replans": r.replans, "sim_time_s": _r(r.sim_time_s)}
 
 
+#: the inputs `preflight` builds a run of each kind from (None: all of them)
+PREFLIGHT_INPUTS = {"round": None,
+                    "shift": ("layout", "robot", "agvs", "start", "dispatch", "traffic"),
+                    "patrol": ("layout", "robot")}
+
+
+def preflight(kind: str, inputs: dict[str, Any]) -> None:
+    """Build what a run of `kind` builds before its clock starts (its files read, its floor and
+    fleet made) and raise what the run would raise, so that a study refuses a file or value
+    that cannot run before its first run rather than storing failed runs."""
+    p = _files(inputs)
+    if kind == "round":
+        from factory_sim.competition import run_round
+        run_round(seed=0, floor=_floor(p.pop("layout")), limit_s=0.0, **p)
+    elif kind == "shift":
+        from factory_sim.shift import start_shift
+        start_shift(_floor(p["layout"]), p["robot"], p["agvs"], p["start"], 0,
+                    dispatch=p["dispatch"], traffic=p["traffic"])
+    else:
+        load_scenario(p["layout"])
+        load_amr(p["robot"])
+
+
 def _r(value: float | None) -> float | None:
     return None if value is None else round(float(value), 4)
 

@@ -124,6 +124,7 @@ def load_study(path: str | Path, seed: int | None = None) -> Study:
             if leaks:
                 values.check_leak(params, draw)
             inputs = values.inputs(params)
+            values.preflight(params, inputs)
             for r, seed in enumerate(seeds):
                 key = run_key(head.kind, inputs, seed)
                 runs.setdefault(key, Run(index=len(runs), key=key, params=params,
@@ -205,6 +206,7 @@ class _Values:
         self.item_lines: dict[str, list[int | None]] = {}   # the line of each grid value
         self._scenarios: dict[str, tuple[Any, str]] = {}
         self._leaks_checked: set[tuple[Any, Any]] = set()
+        self._preflown: set[str] = set()   # the inputs of runs built already
 
     def _error(self, problem: str, line: int | None, field: str) -> ConfigError:
         return ConfigError(f"{field}: {problem}" if field else problem, file=self.file,
@@ -420,6 +422,35 @@ class _Values:
                 problem = problem.removeprefix("leak ")
             raise self._error(f"{prefix}{problem}{suffix}", line, path) from None
         self._leaks_checked.add((layout, leak))
+
+    def preflight(self, params: dict[str, Any], inputs: dict[str, Any]) -> None:
+        """Refuse a run that could not start (`runs.preflight`), naming where the value it
+        fails on was written: a file that is not what the run reads, a start area the layout
+        does not have. Runs that differ only where the build does not look are built once."""
+        from .runs import PREFLIGHT_INPUTS, preflight
+        used = PREFLIGHT_INPUTS[self.kind] or inputs
+        identity = json.dumps({k: inputs[k] for k in used}, sort_keys=True)
+        if identity in self._preflown:
+            return
+        try:
+            preflight(self.kind, inputs)
+        except (ValueError, OSError) as err:
+            name = self._culprit(err, inputs)
+            path, line = self._origin(name, params[name]) if name in params else (name, None)
+            problem = str(err).removeprefix(f"--{name.replace('_', '-')}: ")
+            raise self._error(problem, line, path) from None
+        self._preflown.add(identity)
+
+    def _culprit(self, err: Exception, inputs: dict[str, Any]) -> str:
+        """The parameter a run failed on: the file a `ConfigError` is in, or the option a
+        run's error names first (`--start: ...`); "" when neither says."""
+        where = getattr(err, "file", None) or getattr(err, "filename", None)
+        for name in FILE_PARAMS:
+            spec = inputs.get(name)
+            if spec and where and Path(where).resolve() == Path(spec["path"]).resolve():
+                return name
+        option = str(err).partition(": ")[0].removeprefix("--").replace("-", "_")
+        return option if option in self.names else ""
 
     def inputs(self, params: dict[str, Any]) -> dict[str, Any]:
         """Every parameter of the run, defaults included, files resolved, the route as points."""
