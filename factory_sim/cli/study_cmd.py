@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import signal
@@ -26,7 +27,7 @@ def add_parsers(sub) -> None:
                        description="Run every run of a study file that the result folder does "
                        "not hold yet: again after a crash or an edit, only what is missing runs.")
     p.add_argument("file", metavar="STUDY.yaml", help="the study file (see studies/)")
-    p.add_argument("-o", "--output", metavar="DIR", required=True,
+    p.add_argument("-o", "--output", metavar="DIR", required=True, type=folder_name,
                    help="result folder (created if need be)")
     p.add_argument("--workers", type=bounded_int(1, 1024), default=None,
                    help="worker processes, or Dask workers for --dask local "
@@ -45,10 +46,18 @@ def add_parsers(sub) -> None:
     r = sub.add_parser("report", help="summarise a study's result folder: table, CSV, PNG plots",
                        description="Print the means and 95 % intervals of each group of runs and "
                        "write runs.csv, summary.csv and PNG plots into the folder.")
-    r.add_argument("folder", metavar="DIR", help="a result folder written by factory-sim study")
+    r.add_argument("folder", metavar="DIR", type=folder_name,
+                   help="a result folder written by factory-sim study")
     r.add_argument("--json", action="store_true", help="the summary as one JSON object on stdout")
     r.add_argument("--no-plots", action="store_true", help="write the CSV files only")
     r.set_defaults(run=cmd_report)
+
+
+def folder_name(text: str) -> str:
+    """A result folder's name: never empty, which would be the working directory."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty folder name; name the result folder")
+    return text
 
 
 def cmd_study(args) -> int:

@@ -24,6 +24,8 @@ from .spec import Run, Study
 from .store import ResultStore
 from .workers import stop_workers, worker_start
 
+#: the Dask address schemes that dial a host and port
+NETWORK_SCHEMES = ("tcp", "tls", "ws", "wss")
 #: runs kept in flight per worker: enough to hide the hand-over, few enough to lose little
 IN_FLIGHT_PER_WORKER = 4
 
@@ -99,9 +101,29 @@ def _run(study: Study, store: ResultStore, workers: int, client, progress, notic
 
 
 def check_backend(dask: str | None) -> None:
-    """Refuse, before anything is stored, a backend this machine cannot start."""
+    """Refuse, before anything is stored, a backend this machine cannot start or an address
+    that names no scheduler."""
     if dask is not None:
         _distributed()
+        if dask != "local":
+            _check_address(dask)
+
+
+def _check_address(address: str) -> None:
+    """A scheduler address Dask can dial: a known scheme, and a host and port for the network
+    ones (`tcp://host:8786`)."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+    from distributed.comm.registry import get_backend
+    try:
+        scheme, location = parse_address(address, strict=False)
+        get_backend(scheme)
+        if scheme in NETWORK_SCHEMES:
+            _, port = parse_host_port(location)
+            if not 1 <= port <= 65535:
+                raise ValueError(f"port {port} is not from 1 to 65535")
+    except (ValueError, TypeError) as err:
+        raise StudyError(f"--dask: {address!r} is not a scheduler address ({err}); write "
+                         "tcp://HOST:PORT, or local") from None
 
 
 def _distributed():
@@ -173,7 +195,7 @@ def _connect(address: str, workers: int):
             client = distributed.Client(cluster)
         else:
             client = distributed.Client(address, timeout="10s")
-    except (OSError, TimeoutError) as err:
+    except (OSError, TimeoutError, ValueError) as err:
         if cluster is not None:
             cluster.close()
         raise StudyError(f"--dask: cannot reach the scheduler at {address}: {err}") from None
