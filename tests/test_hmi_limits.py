@@ -187,7 +187,7 @@ def test_a_huge_integer_gets_an_error_reply_and_the_connection_lives_on(floor, a
         finally:
             task.cancel()
 
-    errors, route = asyncio.run(main())
+    errors, route = asyncio.run(asyncio.wait_for(main(), 2 * WAIT_S))
     assert len(errors) == len(NUMERIC)
     assert all("integer of 401 digits is outside" in e["message"] for e in errors)
     assert route["waypoints"] == [[4.0, 1.0]]
@@ -246,10 +246,42 @@ def test_a_browser_flooding_route_edits_leaves_the_others_their_frames(floor, am
             SlowLays.go.set()
             task.cancel()
 
-    frames, greeted, route, lays = asyncio.run(main())
+    frames, greeted, route, lays = asyncio.run(asyncio.wait_for(main(), 2 * WAIT_S))
     assert frames == 50 and greeted["type"] == "hello"
     assert len(route["waypoints"]) == 200 and len(route["route"]) > 200 * 20 / 0.2 * 0.8
     assert SlowLays.most_inside == 1 and 1 <= lays <= 3
+
+
+def test_a_restart_during_a_lay_lays_the_new_sessions_route(floor, amr):
+    """The lay under way belongs to the old session: once it ends, the new session's edits
+    are laid and only their route is sent."""
+    from websockets.asyncio.client import connect
+    SlowLays.go.clear()
+
+    async def main():
+        _, task, port = await _serve(lambda: SlowLays(floor, amr))
+        try:
+            async with connect(f"ws://127.0.0.1:{port}/ws") as ws:
+                await _next(ws, "state")
+                await ws.send(message("add_waypoint", x=15.0, y=1.0))
+                while SlowLays.inside == 0:       # the old session's lay is under way
+                    await asyncio.sleep(0.01)
+                await ws.send(json.dumps({"type": "restart"}))
+                await _next(ws, "hello")
+                await ws.send(message("add_waypoint", x=3.0, y=2.0))
+                await ws.send("{}")               # answered once the edit above is applied
+                await _next(ws, "error")
+                SlowLays.go.set()
+                routes = [await _next(ws, "route")]
+                while not routes[-1]["waypoints"]:
+                    routes.append(await _next(ws, "route"))
+                return routes
+        finally:
+            SlowLays.go.set()
+            task.cancel()
+
+    routes = asyncio.run(asyncio.wait_for(main(), 2 * WAIT_S))
+    assert [r["waypoints"] for r in routes] == [[]] * (len(routes) - 1) + [[[3.0, 2.0]]]
 
 
 def _upgrade(port, headers):
@@ -279,6 +311,6 @@ def test_a_doubled_origin_or_host_is_a_clean_403(floor, amr, headers, status, ca
         finally:
             task.cancel()
 
-    line = asyncio.run(main())
+    line = asyncio.run(asyncio.wait_for(main(), 2 * WAIT_S))
     assert line.split()[1] == status
     assert "Traceback" not in caplog.text and "MultipleValuesError" not in caplog.text

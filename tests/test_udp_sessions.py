@@ -109,28 +109,42 @@ def test_a_long_lockstep_session_wraps_on_both_sides_and_drives_the_same_run(sce
 
 def test_a_restarted_controller_opens_a_new_session_at_once(scenario, amr):
     """A controller that reached 2^32 - 1 is replaced by one numbering from 1: the robot takes
-    every one of its 80 commands, and what the old one had still on the way is dropped."""
+    every one of its 80 commands, and what the old one sent before its last is dropped."""
     peer = RobotPeer(robot(scenario, amr), lambda d: None, peer=None, lockstep=False)
     assert peer.receive(encode(Wheels(TOP, 0.2, 0.2, 0, 111)))
-    late_from_old = encode(Wheels(0, 0.3, 0.3, 0, 111))
     applied = 0
     for seq in range(1, 81):
         applied += peer.receive(encode(Wheels(seq, 0.1, 0.1, 0, 222)))
         peer.tick()
     assert applied == 80 and peer.command.session == 222
-    assert not peer.receive(late_from_old) and peer.gate.dropped["old_session"] == 1
-    assert peer.gate.sessions == 2
+    for overtaken in (TOP, TOP - 1, TOP - 500):
+        assert not peer.receive(encode(Wheels(overtaken, 0.3, 0.3, 0, 111)))
+    assert peer.gate.dropped["old_session"] == 3 and peer.gate.sessions == 2
+
+
+def test_one_datagram_of_a_stray_session_cannot_lock_the_live_controller_out(scenario, amr):
+    """A stray WHEELS numbered 2^32 - 1 in a session of its own, amid a live controller's
+    commands: the live one's next command takes the robot back, and all 80 are applied."""
+    peer = RobotPeer(robot(scenario, amr), lambda d: None, peer=None, lockstep=False)
+    applied = 0
+    for seq in range(1, 81):
+        if seq == 10:
+            assert peer.receive(encode(Wheels(TOP, 0.0, 0.0, 0, 666)))
+        applied += peer.receive(encode(Wheels(seq, 0.1, 0.1, 0, 1)))
+        peer.tick()
+    assert applied == 80 and peer.command == Wheels(80, 0.1, 0.1, 0, 1)
+    assert peer.gate.sessions == 2 and sum(peer.gate.dropped.values()) == 0
 
 
 def test_a_restarted_robot_is_followed_by_the_controller(amr):
     """The robot restarts (new session, seq 1) after thousands of STATEs: the controller
-    answers its first STATE, and a delayed STATE of the old run is dropped."""
+    answers its first STATE, and a duplicated STATE of the old run is dropped."""
     sent = []
     driver = RemoteDriver(amr, WAYPOINTS, sent.append, peer=None, floor=FLOOR)
     for seq in range(5000, 5010):
         assert driver.receive(state(seq, session=1))
     assert driver.receive(state(1, session=2)) and len(sent) == 11
-    assert not driver.receive(state(5010, session=1))
+    assert not driver.receive(state(5009, session=1))
     assert driver.gate.dropped["old_session"] == 1 and driver.gate.sessions == 2
     commands = [decode(d, ANY) for d in sent]
     assert [c.reply_to for c in commands[-2:]] == [5009, 1]

@@ -6,7 +6,7 @@ say which field and bound), so a run reports what it dropped."""
 from __future__ import annotations
 
 import math
-from collections import deque
+from collections import OrderedDict
 from dataclasses import dataclass
 
 from .protocol import (
@@ -31,7 +31,8 @@ MAX_CLOCK_S = 1e9
 GAS_RANGE_PCT = (-10.0, 110.0)
 #: a sensor mounted further than this from the robot's centre is not on the robot
 MAX_SENSOR_OFFSET_M = 2.0
-#: sessions of the peer remembered as ended, so their late datagrams are not taken for new ones
+#: sessions of the peer remembered with their last seq, so a late datagram of one is not taken
+#: for a new session
 PAST_SESSIONS = 16
 _KNOWN_FLAGS = FLAG_WATCHDOG | FLAG_CONTACT
 
@@ -95,13 +96,16 @@ class Gate:
     controller asking for more than the robot can do is not one to obey.
 
     Sequence numbers are compared as serial numbers (RFC 1982) within the peer's session: a
-    datagram must be newer than the last one admitted, so duplicated, replayed and reordered
-    datagrams are dropped as stale, and 2**32 - 1 is followed by 0. A datagram of a session
-    never seen before is the peer restarted: the new session replaces the old one, whose late
-    datagrams are then dropped as old_session. While `reply_window` is set (a lockstep robot
-    sets it to the STATEs of its current step), a WHEELS must answer one of those STATEs: a late
-    answer to an earlier step, or one to a STATE never sent, is dropped as late, so a repeated
-    STATE cannot make the robot step twice.
+    datagram must be newer than the last one admitted of its session, so duplicated, replayed
+    and reordered datagrams are dropped (stale, or old_session for a session since replaced),
+    and 2**32 - 1 is followed by 0. A datagram of a session never seen before is the peer
+    restarted: the new session becomes the current one whatever its seq. A replaced session
+    that sends something newer than its last becomes current again, so no single datagram,
+    not even one of a stray session, can lock the live peer out.
+
+    While `reply_window` is set (a lockstep robot sets it to the STATEs of its current step),
+    a WHEELS must answer one of those STATEs: a late answer to an earlier step, or one to a
+    STATE never sent, is dropped as late, so a repeated STATE cannot make the robot step twice.
     """
 
     def __init__(self, accept: frozenset[int], peer: tuple[str, int] | None = None, *,
@@ -118,7 +122,7 @@ class Gate:
         self.dropped = dict.fromkeys(REASONS, 0)
         #: the first drop of each reason that has a field to name, as one line
         self.notes: dict[str, str] = {}
-        self._past: deque[int] = deque(maxlen=PAST_SESSIONS)
+        self._last: OrderedDict[int, int] = OrderedDict()   # session -> its last seq admitted
 
     @property
     def ack(self) -> int:
@@ -133,11 +137,9 @@ class Gate:
                 raise Dropped("sender")
             msg = decode(data, self.accept)
             self.bounds.check(msg)
-            opens = msg.session != self.session
-            if opens and msg.session in self._past:
-                raise Dropped("old_session")
-            if not opens and not newer(msg.seq, self.last_seq):
-                raise Dropped("stale")
+            last = self._last.get(msg.session)
+            if last is not None and not newer(msg.seq, last):
+                raise Dropped("stale" if msg.session == self.session else "old_session")
             if (isinstance(msg, Wheels) and self.reply_window is not None
                     and not in_serial_range(msg.reply_to, *self.reply_window)):
                 raise Dropped("late")
@@ -146,11 +148,13 @@ class Gate:
             if drop.detail:
                 self.notes.setdefault(drop.reason, drop.detail)
             return None
-        if opens:
-            if self.session is not None:
-                self._past.append(self.session)
-            self.session = msg.session
+        if last is None:
             self.sessions += 1
+        self.session = msg.session
+        self._last[msg.session] = msg.seq
+        self._last.move_to_end(msg.session)
+        if len(self._last) > PAST_SESSIONS + 1:
+            self._last.popitem(last=False)
         self.last_seq = msg.seq
         self.accepted += 1
         return msg

@@ -48,8 +48,7 @@ class RouteLayer:
                 raise NavigationError("the route could not be laid (see the server's log)")
 
     async def _run(self) -> bool:
-        session = self._current()
-        while session is self._current() and not session.route_current:
+        while not (session := self._current()).route_current:   # a restart may change it
             request = session.route_request()
             try:
                 route, clear, text = await asyncio.to_thread(_lay, session, request)
