@@ -503,6 +503,8 @@ def taken_port():
     (["--mode", "controller", "--leak-time", "0"], "--leak-time"),
     (["--lockstep", "--watchdog", "1"], "--watchdog"),
     (["--leak", "50,50"], "leak"),
+    (["--mode", "controller", "--route", "1,1;50,3"], "waypoint 2 (50, 3) is off the floor"),
+    (["--mode", "controller", "--route", ";".join(["1,1;19,11"] * 101)], "MAX_ROUTE_WAYPOINTS"),
 ])
 def test_bad_input_is_one_line_naming_it_and_exit_code_2(run_cli, args, named):
     code, out = run_cli(*args)

@@ -221,7 +221,6 @@ class ControlServer:
     async def _start(self, loop: bool) -> None:
         """Lay the route from where the robot stands, then drive it."""
         self.session.set_loop(loop)
-        self.routes.request()
         await self.routes.settled()
         self.session.start()
         self._prompt = True
