@@ -40,6 +40,12 @@ FIRMWARE = Path(__file__).resolve().parents[1] / "firmware"
 needs_host_tools = pytest.mark.skipif(shutil.which("make") is None or shutil.which("cc") is None,
                                       reason="make and a C compiler (cc) are needed")
 SHORT_WAIT_S = 0.2   # stand-in firmwares answer at once or never
+REQUIRE_AVR = os.environ.get("FACTORY_SIM_REQUIRE_AVR") == "1"
+HAVE_SIMAVR = shutil.which("avr-gcc") is not None and Path("/usr/include/simavr").is_dir()
+needs_simavr = pytest.mark.skipif(
+    not HAVE_SIMAVR and not REQUIRE_AVR,
+    reason="avr-gcc and libsimavr are needed (apt-get install gcc-avr avr-libc binutils-avr "
+    "simavr libsimavr-dev libelf-dev); set FACTORY_SIM_REQUIRE_AVR=1 to fail instead")
 
 
 @pytest.fixture(scope="module")
@@ -227,6 +233,21 @@ def test_a_round_through_1_percent_garbled_bytes_is_the_clean_round(host_hil, se
     assert noise.garbled > 0.005 * fw["steps"] * 34   # 15 bytes in, 19 out a step
     assert fw["frames_dropped"] > 0 and fw["frames_dropped_by_firmware"] > 0
     assert fw["resends"] >= fw["frames_dropped"] // 2
+
+
+@needs_simavr
+def test_the_avr_image_in_simavr_plays_a_garbled_round_as_a_clean_one(tmp_path, host_hil):
+    """The unmodified AVR image behind 1 % garbled bytes: the round of the host build on a
+    clean link, step for step."""
+    assert HAVE_SIMAVR, "FACTORY_SIM_REQUIRE_AVR=1 but avr-gcc or libsimavr is not installed"
+    subprocess.run(["make", "-s", "-C", str(FIRMWARE), "avr", "avr-sim",
+                    f"BUILD={tmp_path / 'build'}"], check=True, capture_output=True, timeout=300)
+    clean = run_hil_round(host_hil, 3, "BBGR")
+    avr = run_hil_round(builds.firmware_command("avr", "sw", tmp_path), 3, "BBGR",
+                        firmware="avr", noise=SerialNoise(0.01, 5))
+    assert (avr.score, avr.finished, avr.time_s, avr.track) == (
+        clean.score, clean.finished, clean.time_s, clean.track)
+    assert avr.firmware["frames_dropped"] > 0 and avr.firmware["frames_dropped_by_firmware"] > 0
 
 
 # --- firmwares that do not answer -------------------------------------------------------------

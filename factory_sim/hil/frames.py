@@ -18,7 +18,7 @@ DELIMITER = b"\x00"
 INPUTS, OUTPUTS, ASK_AGAIN = b"I"[0], b"O"[0], b"N"[0]
 HEADER, CRC = 3, 2                      # version, kind, sequence; CRC-16
 INPUTS_PAYLOAD, OUTPUTS_PAYLOAD = 7, 11
-SENSOR_MAX, PWM_MAX, TAG_MAX, CROSSINGS_MAX = 63, 255, 4, 15
+SENSOR_MAX, PWM_MAX, CROSSINGS_MAX = 63, 255, 15
 STATES = ("running", "finished", "error")
 
 
@@ -50,9 +50,9 @@ def cobs_decode(data: bytes) -> bytes | None:
     return bytes(out)
 
 
-def encode(kind: int, seq: int, payload: bytes, version: int = VERSION) -> bytes:
+def encode(kind: int, seq: int, payload: bytes) -> bytes:
     """One frame, delimiters included."""
-    body = bytes((version, kind, seq)) + payload
+    body = bytes((VERSION, kind, seq)) + payload
     return DELIMITER + cobs_encode(body + crc16(body).to_bytes(CRC, "big")) + DELIMITER
 
 
@@ -102,14 +102,14 @@ class FrameReader:
 
     def _frame(self, chunk: bytes) -> Frame | None:
         body = cobs_decode(chunk) if len(chunk) == self.encoded_len else None
-        if body is None or len(body) != len(chunk) - 1:
+        if body is None:
             return None
         if crc16(body[:-CRC]) != int.from_bytes(body[-CRC:], "big") or body[0] != VERSION:
             return None
         return Frame(body[1], body[2], body[HEADER:-CRC])
 
 
-# --- the two messages ---------------------------------------------------------------------
+# --- the messages -------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class FirmwareOutputs:
@@ -135,13 +135,13 @@ def encode_inputs(seq: int, fractions, touch: bool, tag: int) -> bytes:
     return encode(INPUTS, seq, sensor_levels(fractions) + bytes((int(touch), tag)))
 
 
-def encode_outputs(seq: int, out: FirmwareOutputs, kind: int = OUTPUTS) -> bytes:
+def encode_outputs(seq: int, out: FirmwareOutputs) -> bytes:
     """A step's outputs frame, as the firmware writes it (for stand-in firmwares in tests)."""
     payload = (out.left_pwm.to_bytes(2, "big", signed=True)
                + out.right_pwm.to_bytes(2, "big", signed=True)
                + bytes((int(out.magnet), out.crossings, STATES.index(out.state), out.route,
                         out.action)) + out.dropped.to_bytes(2, "big"))
-    return encode(kind, seq, payload)
+    return encode(OUTPUTS, seq, payload)
 
 
 def decode_outputs(payload: bytes) -> FirmwareOutputs | None:

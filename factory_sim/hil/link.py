@@ -3,7 +3,7 @@
 Each 40 ms step the simulator sends one inputs frame (`frames.py`) with the step's sequence
 number and waits for the outputs frame that echoes it. Whatever goes wrong on the way, the step
 is taken exactly once: a reply that fails its checks, an ask-again from the firmware (it lost
-the inputs) or no reply within the timeout makes the simulator send the same inputs again, and
+the inputs) or no reply for RESEND_AFTER_S makes the simulator send the same inputs again, and
 the firmware answers inputs it has already stepped with that step's reply again. Replies to an
 earlier step (to inputs sent twice) are counted as stale and skipped. A firmware that does not
 answer in `HIL_MAX_TIMEOUTS` waits in a row is given up (`LinkLost`) with what it sent instead;
@@ -34,6 +34,7 @@ from .frames import (
 )
 
 REPLY_TIMEOUT_S = 2.0   # one wait for a reply: a step on the AVR in simavr takes about 2 ms
+RESEND_AFTER_S = 0.1    # no reply this long after the inputs: they, or its end, were lost
 
 
 class LinkClosed(RuntimeError):
@@ -150,40 +151,51 @@ class FirmwareLink:
 
     def _reply(self, data: bytes, wait: _Wait) -> FirmwareOutputs | None:
         """Send `data` and wait for its reply, sending it again (at most HIL_MAX_RESENDS
-        times) on a bad frame or an ask-again; None when no reply comes in time."""
+        times) on a bad frame, an ask-again or RESEND_AFTER_S without a reply; None when
+        none comes within the timeout."""
         self.send(data)
         fd = self.proc.stdout.fileno()
-        deadline = time.monotonic() + self.timeout_s
-        resends = 0
-        while (left := deadline - time.monotonic()) > 0:
-            ready, _, _ = select.select([fd], [], [], left)
-            if not ready:
-                break
-            got = os.read(fd, 4096)
-            if not got:
-                raise LinkClosed("the firmware closed the link")
-            if self.noise is not None:
-                got = self.noise(got)
-            dropped = self.reader.dropped
-            again = False
-            for frame in self.reader.feed(got):
-                out = decode_outputs(frame.payload) if frame.kind == OUTPUTS else None
-                if frame.kind == ASK_AGAIN:
-                    wait.asked += 1
-                    again = True
-                elif out is None:
-                    self.reader.dropped += 1   # a value out of range, or a kind not taken
-                elif frame.seq != self.steps & 0xFF:
-                    self.stale += 1
-                    wait.stale += 1
-                else:
+        sent = time.monotonic()
+        deadline, resends = sent + self.timeout_s, 0
+        while (now := time.monotonic()) < deadline:
+            can_resend = resends < HIL_MAX_RESENDS
+            wake = min(deadline, sent + RESEND_AFTER_S) if can_resend else deadline
+            ready, _, _ = select.select([fd], [], [], max(0.0, wake - now))
+            again = not ready
+            if ready:
+                out, again = self._read(fd, wait)
+                if out is not None:
                     return out
-            wait.bad += self.reader.dropped - dropped
-            if (again or self.reader.dropped > dropped) and resends < HIL_MAX_RESENDS:
+            if again and can_resend and time.monotonic() < deadline:
                 resends += 1
                 self.resends += 1
                 self.send(data)
+                sent = time.monotonic()
         return None
+
+    def _read(self, fd: int, wait: _Wait) -> tuple[FirmwareOutputs | None, bool]:
+        """What the firmware sent: this step's reply if it came, and whether to send the
+        inputs again (a frame failed its checks, or the firmware asked)."""
+        got = os.read(fd, 4096)
+        if not got:
+            raise LinkClosed("the firmware closed the link")
+        if self.noise is not None:
+            got = self.noise(got)
+        dropped, asked = self.reader.dropped, False
+        for frame in self.reader.feed(got):
+            out = decode_outputs(frame.payload) if frame.kind == OUTPUTS else None
+            if frame.kind == ASK_AGAIN:
+                wait.asked += 1
+                asked = True
+            elif out is None:
+                self.reader.dropped += 1   # a value out of range, or a kind not taken
+            elif frame.seq != self.steps & 0xFF:
+                self.stale += 1
+                wait.stale += 1
+            else:
+                return out, False
+        wait.bad += self.reader.dropped - dropped
+        return None, asked or self.reader.dropped > dropped
 
     def close(self) -> None:
         for pipe in (self.proc.stdin, self.proc.stdout):
