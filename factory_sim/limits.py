@@ -28,6 +28,9 @@ MAX_STARTS = 100
 MAX_GRID_CELLS = 4_000_000
 # Dilation visits every grid cell once per cell of the robot's disk: 2e9 visits is about a second.
 MAX_DILATION_WORK = 2_000_000_000
+# The robot's radius in cells: scipy's dilation keeps a table that grows with the square of the
+# disk's cells, ~50 MB at 25 cells (the thesis robot is 4.5 cells at 5 cm), 4 GB at 80.
+MAX_DILATION_REACH_CELLS = 25
 MAX_OBSTACLES = 1_000
 MAX_POLYGON_POINTS = 100
 MAX_WAYPOINTS = 1_000        # waypoints of a working route, in a file or on the command line

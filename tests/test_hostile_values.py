@@ -26,6 +26,8 @@ from hypothesis import strategies as st
 
 from factory_sim import limits
 from factory_sim.cli import build_parser
+from factory_sim.cli.common import HOURS
+from factory_sim.cli.patrol_cmd import MAX_TIME
 from factory_sim.config import ConfigError, load_config
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.build import bound_problem, metadata_of
@@ -326,6 +328,7 @@ OPTIONS = [
 COMMANDS = ("round", "shift", "patrol", "plan", "route", "export-routes", "bench")
 
 
+INTEGER_OPTIONS = {"--agvs", "--seed", "--runs"}
 # A point off this floor is said of the point: "leak (0.00, 5.00) is off the floor ..."
 SAID_OF = {"--leak": ("leak (",), "--route": ("waypoint ",), "--start": ("start (",),
            "--goal": ("goal (",)}
@@ -344,11 +347,13 @@ def test_every_typed_option_is_drawn_into():
     assert _typed_options() - drawn == set()
 
 
-def _option_bounds(command: str, option: str, template: str):
+def _option_bounds(option: str):
     """The bounds an option shares with a file field, where it has one to share."""
     return {"--machine-delay": metadata_of(DelayConfig, "s"), "--leak-time": LEAK_TIME,
             "--threshold": THRESHOLD, "--leak": COORD, "--start": COORD, "--goal": COORD,
-            "--route": COORD}.get(option)
+            "--route": COORD, "--max-time": MAX_TIME, "--hours": HOURS,
+            "--seed": {"min": 0, "max": limits.MAX_SEED},
+            "--agvs": {"min": 1, "max": limits.MAX_AGVS}}.get(option)
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow],
@@ -364,7 +369,11 @@ def test_hostile_numbers_in_options_are_refused_in_one_line_or_run(worker, data)
     text = template.replace("{}", str(value) if isinstance(value, int) else repr(value))
     # `--option=-1e+16`: argparse takes a lone `-1e+16` for an option of its own
     answer = worker.ask({"op": "cli", "argv": [*argv, f"{option}={text}"]})
-    meta = _option_bounds(argv[0], option, template)
+    meta = _option_bounds(option)
+    if option in INTEGER_OPTIONS and not isinstance(value, int):
+        check_answer(answer, option, "is not an integer")
+        assert answer["rc"] == 2
+        return
     problem = None if meta is None else bound_problem(value, meta)
     check_answer(answer, (option, *SAID_OF.get(option, ())),
                  None if problem is None else problem.split(",")[0])
@@ -441,9 +450,13 @@ def test_waypoints_and_grids_are_counted_before_allocation(worker, tmp_path):
     file.write_text(yaml.safe_dump({**tree, "bounds_max": [2000.0, 2000.0]}))
     check_answer(_cli(worker, "route", "--layout", file), str(file),
                  f"more than MAX_GRID_CELLS = {limits.MAX_GRID_CELLS:,}")
-    file.write_text(yaml.safe_dump({**tree, "bounds_max": [400.0, 400.0], "resolution_m": 0.2,
-                                    "robot_radius_m": 9.0}))
-    check_answer(_cli(worker, "route", "--layout", file), str(file), "MAX_DILATION_WORK")
+    file.write_text(yaml.safe_dump({**tree, "robot_radius_m": 4.0}))
+    check_answer(_cli(worker, "route", "--layout", file), str(file),
+                 f"more than MAX_DILATION_REACH_CELLS = {limits.MAX_DILATION_REACH_CELLS}")
+    file.write_text(yaml.safe_dump({**tree, "bounds_max": [100.0, 100.0], "resolution_m": 0.05,
+                                    "robot_radius_m": 1.0}))
+    check_answer(_cli(worker, "route", "--layout", file), str(file),
+                 f"more than MAX_DILATION_WORK = {limits.MAX_DILATION_WORK:,}")
     amr = yaml.safe_load(shipped_path("robots", "thesis_amr.yaml").read_text())
     amr["controller"] |= {"period_s": 0.001, "v0_mps": 0.02}
     robot = tmp_path / "fast.yaml"

@@ -60,13 +60,13 @@ def _read_number(text: str) -> int | float:
         return float(text)
 
 
-def check_map_budget(scenario, radius_m: float, source: str) -> None:
-    """Refuse a map whose grids, dilated by the robot's radius, are over their limits, before
-    any grid is allocated (the scenario's own radius is checked when it is read)."""
-    radius = scenario.robot_radius_m or radius_m
-    if problem := grid_problem(scenario.bounds_min, scenario.bounds_max, scenario.resolution_m,
-                               radius):
-        raise UsageError(f"{source}: {problem}")
+def check_map_budget(scenario, source: str, radius_m: float, robot: str) -> None:
+    """Refuse a map whose grids, dilated by the radius of the robot (read from file `robot`),
+    are over their limits, before any grid is allocated; a scenario's own radius is checked
+    when the scenario is read."""
+    if scenario.robot_radius_m is None and (problem := grid_problem(
+            scenario.bounds_min, scenario.bounds_max, scenario.resolution_m, radius_m)):
+        raise UsageError(f"{source} with the robot of {robot}: {problem}")
 
 
 def check_steps(duration_s: float, period_s: float, option: str) -> None:
@@ -107,15 +107,19 @@ def bounded_int(low: int, high: int):
     return parse
 
 
+#: a shift's length: at most a week
+HOURS = {"gt": 0.0, "max": MAX_HOURS, "unit": "h"}
+
+
 def hours(text: str) -> float:
     """A shift length in hours: finite, > 0 and at most a week."""
     try:
-        value = float(text)
+        value = _read_number(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0 < value <= MAX_HOURS:
-        raise argparse.ArgumentTypeError(f"must be > 0 and <= {MAX_HOURS:g}, got {text}")
-    return value
+    if problem := bound_problem(value, HOURS):
+        raise argparse.ArgumentTypeError(problem)
+    return float(value)
 
 
 def output(path: str | None, suffix: str | None, option: str) -> Path | None:

@@ -6,7 +6,7 @@ import json
 import sys
 from pathlib import Path
 
-from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.config.shipped import amr_file, load_amr, load_scenario
 from factory_sim.limits import MAX_WAYPOINTS
 from factory_sim.missions import planner_bench, working_route
 from factory_sim.missions.navigate import navigate, robot_radius_m
@@ -70,7 +70,7 @@ def cmd_plan(args) -> int:
     output(args.plot, ".png", "--plot")
     scenario, source = load_scenario(args.layout)
     amr = load_amr(args.robot)
-    check_map_budget(scenario, robot_radius_m(amr), source)
+    check_map_budget(scenario, source, robot_radius_m(amr), amr_file(args.robot))
     start = parse_xy(args.start, "--start") if args.start else None
     goal = parse_xy(args.goal, "--goal") if args.goal else None
     if args.weight is not None and (args.planner == "rrtstar" or not 1 <= args.weight < 1e6):
@@ -121,7 +121,7 @@ def cmd_route(args) -> int:
                  else parse_route(args.route))
     start = parse_xy(args.start, "--start") if args.start else None
     amr = load_amr(args.robot)
-    check_map_budget(scenario, robot_radius_m(amr), source)
+    check_map_budget(scenario, source, robot_radius_m(amr), amr_file(args.robot))
     try:
         result = working_route.drive_route(scenario, amr, waypoints, start=start,
                                            seed=args.seed, method=args.spline,

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from factory_sim.config.scenario import LEAK_TIME, THRESHOLD
-from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.config.shipped import amr_file, load_amr, load_scenario
 from factory_sim.missions.navigate import robot_radius_m
 from factory_sim.missions.patrol import check_leak, run_patrol
 from factory_sim.planning import PLANNERS
@@ -75,7 +75,7 @@ def cmd_patrol(args) -> int:
     leak = parse_xy(args.leak, "--leak") if args.leak else None
     check_leak(scenario, scenario.leak if leak is None else leak, source)
     amr = load_amr(args.robot)
-    check_map_budget(scenario, robot_radius_m(amr), source)
+    check_map_budget(scenario, source, robot_radius_m(amr), amr_file(args.robot))
     check_steps(max_time, amr.controller.period_s, "--max-time")
     results = run_patrol(scenario, amr, leak=leak, leak_time_s=leak_time,
                          threshold=threshold, planner=args.planner, search=args.search,

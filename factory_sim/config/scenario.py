@@ -12,7 +12,12 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
-from factory_sim.limits import MAX_AGVS, MAX_DILATION_WORK, MAX_GRID_CELLS
+from factory_sim.limits import (
+    MAX_AGVS,
+    MAX_DILATION_REACH_CELLS,
+    MAX_DILATION_WORK,
+    MAX_GRID_CELLS,
+)
 
 from .build import bound_problem
 from .layout import COORD, first_duplicate
@@ -91,11 +96,16 @@ def grid_problem(bounds_min: Point, bounds_max: Point, resolution_m: float,
         return (f"the floor is {cols} x {rows} = {cells:,} cells at resolution_m "
                 f"{resolution_m:g} m, more than MAX_GRID_CELLS = {MAX_GRID_CELLS:,}: "
                 "choose a coarser resolution_m")
-    reach = 2 * math.floor(robot_radius_m / resolution_m) + 1
-    if cells * reach * reach > MAX_DILATION_WORK:
-        return (f"a robot radius of {robot_radius_m:g} m is {reach} x {reach} cells at "
-                f"resolution_m {resolution_m:g} m: dilating {cells:,} cells by it is over "
-                f"MAX_DILATION_WORK = {MAX_DILATION_WORK:,} cell visits; choose a coarser "
+    reach = math.floor(robot_radius_m / resolution_m)
+    if reach > MAX_DILATION_REACH_CELLS:
+        return (f"a robot radius of {robot_radius_m:g} m is {reach} cells at resolution_m "
+                f"{resolution_m:g} m, more than MAX_DILATION_REACH_CELLS = "
+                f"{MAX_DILATION_REACH_CELLS}: choose a coarser resolution_m")
+    disk = (2 * reach + 1) ** 2
+    if cells * disk > MAX_DILATION_WORK:
+        return (f"dilating {cells:,} cells by a disk of {disk:,} (a robot radius of "
+                f"{robot_radius_m:g} m at resolution_m {resolution_m:g} m) is more than "
+                f"MAX_DILATION_WORK = {MAX_DILATION_WORK:,} cell visits: choose a coarser "
                 "resolution_m")
     return None
 

@@ -88,9 +88,14 @@ def load_scenario(path: str | Path | None = None) -> tuple[ScenarioConfig, str]:
     return _load(ScenarioConfig, p), str(p)
 
 
+def amr_file(path: str | Path | None = None) -> str:
+    """The file `load_amr(path)` reads, to name it in a message."""
+    return str(resolve("robots", path, DEFAULT_AMR))
+
+
 def load_amr(path: str | Path | None = None) -> AmrConfig:
     """An AMR definition (the thesis robot by default)."""
-    return _load(AmrConfig, resolve("robots", path, DEFAULT_AMR))
+    return _load(AmrConfig, Path(amr_file(path)))
 
 
 __all__ = ["ConfigError", "load_agv", "load_amr", "load_layout", "load_scenario", "shipped_path"]
