@@ -3,6 +3,7 @@ validation, the page's gate, the WebSocket server and the `serve` command's refu
 
 import asyncio
 import json
+import dataclasses
 import math
 import socket
 import subprocess
@@ -144,6 +145,18 @@ def test_teleop_stops_at_a_wall_instead_of_entering_it(factory_floor, amr):
         session.step()
     assert session.blocked
     assert session.pose[0] > amr.length_m / 2 - 0.02 and session.checker.collisions == 0
+
+
+def test_teleop_from_a_start_against_the_wall_cannot_go_through_it(factory_floor, amr):
+    """Placed touching the west wall and driven into it, the robot goes no deeper."""
+    start = (amr.length_m / 2 - 0.01, factory_floor.start[1], math.pi)
+    session = PatrolSession(dataclasses.replace(factory_floor, start=start[:2],
+                                                start_heading_deg=180.0), amr)
+    session.set_teleop(True)
+    session.set_twist(1.0, 0.0)
+    for _ in range(100):
+        session.step()
+    assert session.blocked and session.pose[0] >= start[0] - 1e-3
 
 
 def test_the_alarm_latches_and_the_leak_is_checked(gas_floor, amr):

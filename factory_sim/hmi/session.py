@@ -290,8 +290,9 @@ class PatrolSession:
             self._begin_search(now + dt)
 
     def _bumps(self, before, after) -> bool:
-        """Whether the body at `after` touches an obstacle it was clear of at `before`."""
-        return self.checker.hits(after) and not self.checker.hits(before)
+        """Whether moving to `after` pushes the body into an obstacle (one it was clear of, or
+        deeper into one it was placed against), as the UDP robot's solid body is stopped."""
+        return self.checker.pushes_into(before, after)
 
     def _command(self, now: float):
         """Wheel speeds (left, right) for this step, or None to stand."""
