@@ -2,8 +2,8 @@
 validation, the page's gate, the WebSocket server and the `serve` command's refusals."""
 
 import asyncio
-import json
 import dataclasses
+import json
 import math
 import socket
 import subprocess
