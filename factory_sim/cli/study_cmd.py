@@ -13,9 +13,10 @@ from pathlib import Path
 from factory_sim.study import ResultStore, load_study, run_study
 from factory_sim.study.execute import WorkerLost, check_backend
 from factory_sim.study.report import fleet_knees, summarise, table, write_csvs
+from factory_sim.study.spec import MAX_SEED
 from factory_sim.study.store import STORE_NAME
 
-from .common import bounded_int, progress_bar, seed
+from .common import bounded_int, progress_bar
 
 #: the signals that stop a study as Ctrl-C does
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
@@ -37,7 +38,7 @@ def add_parsers(sub) -> None:
                    "start one on this machine (needs the dask extra)")
     p.add_argument("--dry-run", action="store_true",
                    help="check the study and say how many runs it has and how many are stored")
-    p.add_argument("--seed", type=seed, default=None,
+    p.add_argument("--seed", type=bounded_int(0, MAX_SEED), default=None,
                    help="replace the study file's seed (another replicate of the whole study)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object on stdout: runs planned, stored before, run, failed")

@@ -17,6 +17,10 @@ from factory_sim.planning import PLANNERS
 from factory_sim.search import STRATEGIES
 
 Point = tuple[float, float]
+#: the longest patrol a study runs, and the latest its leak starts: a day (seconds)
+MAX_PATROL_S = 86400.0
+#: beyond a hundred times their noise the gas sensors read nothing but noise
+MAX_NOISE_SCALE = 100.0
 
 
 @dataclass(frozen=True)
@@ -66,13 +70,13 @@ class PatrolParams:
     layout: str = "patrol_factory.yaml"
     robot: str = DEFAULT_AMR
     leak: Point | None = None
-    leak_time: float | None = field(default=None, metadata={"min": 0})
+    leak_time: float | None = field(default=None, metadata={"min": 0, "max": MAX_PATROL_S})
     threshold: float | None = field(default=None, metadata={"gt": 0, "max": 100})
     planner: str = "wastar"
     search: str = "thesis"
-    max_time: float = field(default=600.0, metadata={"gt": 0, "max": 86400})
+    max_time: float = field(default=600.0, metadata={"gt": 0, "max": MAX_PATROL_S})
     route: str | None = None
-    noise_scale: float = field(default=1.0, metadata={"min": 0})
+    noise_scale: float = field(default=1.0, metadata={"min": 0, "max": MAX_NOISE_SCALE})
 
     def validate(self) -> None:
         if self.search not in STRATEGIES:

@@ -41,12 +41,14 @@ import numpy as np
 from factory_sim.config.build import build, build_field
 from factory_sim.config.shipped import load_scenario, resolve
 from factory_sim.config.yamlsafe import ConfigError, YamlMap, describe, load_yaml
+from factory_sim.limits import MAX_STUDY_RUNS
 
 from .params import FILE_PARAMS, PARAMS
 
 HEADER_KEYS = ("kind", "name", "description", "seed", "repeats", "routes")
 TOP_KEYS = (*HEADER_KEYS, "fixed", "grid", "samples")
-MAX_RUNS = 1_000_000
+#: the largest seed a study takes: what SQLite and numpy hold as a 64-bit integer
+MAX_SEED = 2**63 - 1
 #: the stream of the study's random numbers that draws its samples (runs have their own seeds)
 SAMPLE_STREAM = 1
 #: sampled leaks are kept this far inside the floor's edge, as the patrol keeps its targets
@@ -112,9 +114,9 @@ def load_study(path: str | Path, seed: int | None = None) -> Study:
     samples = values.samples(tree.get("samples"), tree.lines.get("samples", tree.line),
                              fixed, grid, head.seed)
     n_runs = math.prod(len(v) for v in grid.values()) * max(len(samples), 1) * head.repeats
-    if n_runs > MAX_RUNS:
-        raise ConfigError(f"the study expands to {n_runs:,} runs, more than {MAX_RUNS:,}",
-                          file=file, line=tree.line)
+    if n_runs > MAX_STUDY_RUNS:
+        raise ConfigError(f"the study expands to {n_runs:,} runs, more than the "
+                          f"{MAX_STUDY_RUNS:,} of MAX_STUDY_RUNS", file=file, line=tree.line)
     seeds = [repeat_seed(head.seed, r) for r in range(head.repeats)]
     leaks = head.kind == "patrol"
     runs: dict[str, Run] = {}   # by key: a sample drawn twice is one run
@@ -171,7 +173,7 @@ class _Header:
     kind: str
     name: str = ""
     description: str = ""
-    seed: int = dataclasses.field(default=0, metadata={"min": 0})
+    seed: int = dataclasses.field(default=0, metadata={"min": 0, "max": MAX_SEED})
     repeats: int = dataclasses.field(default=1, metadata={"min": 1, "max": 100_000})
     routes: dict[str, tuple[tuple[float, float], ...]] = dataclasses.field(default_factory=dict)
 
@@ -182,6 +184,9 @@ class _Header:
         for name, points in self.routes.items():
             if len(points) < 2:
                 raise ValueError(f"routes: route {name!r} needs at least two waypoints")
+            if not all(math.isfinite(v) for point in points for v in point):
+                raise ValueError(f"routes: route {name!r} has a waypoint that is not a finite "
+                                 "point (metres)")
 
 
 def _submap(tree: YamlMap, keys) -> YamlMap:
@@ -268,6 +273,8 @@ class _Values:
                     raise self._error(f"{show_value(value)} is listed twice", at_i,
                                       f"grid.{name}[{i}]")
                 grid[name].append(value)
+        _check_count(math.prod(len(v) for v in grid.values()), "the grid has", line, "grid",
+                     self)
         self._check_points({**_columns(fixed), **grid}, line)
         self.grid_values = grid
         return grid
@@ -287,15 +294,20 @@ class _Values:
     def _range(self, name: str, spec: dict, line: int | None) -> list:
         lo, hi, step = spec["from"], spec["to"], spec.get("step", 1)
         numbers = (lo, hi, step)
-        if not all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-                   for v in numbers) or step <= 0 or hi < lo:
-            raise self._error("a range needs numbers from <= to and step > 0", line, f"grid.{name}")
-        count = math.floor((hi - lo) / step + 1e-9) + 1
-        if count > MAX_RUNS:
-            raise self._error(f"the range has {count:,} values", line, f"grid.{name}")
-        if all(isinstance(v, int) for v in numbers):
-            return [lo + i * step for i in range(count)]
-        return [round(lo + i * step, 12) for i in range(count)]
+        if not all(_finite_number(v) for v in numbers) or step <= 0 or hi < lo:
+            raise self._error("a range needs finite numbers from <= to and step > 0", line,
+                              f"grid.{name}")
+        exact = all(isinstance(v, int) for v in numbers)
+        try:
+            span = (hi - lo) // step if exact else math.floor((hi - lo) / step + 1e-9)
+        except OverflowError:   # a step so small against the span that no float holds it
+            span = math.inf
+        if span + 1 > MAX_STUDY_RUNS:
+            raise self._error(f"the range has more than the {MAX_STUDY_RUNS:,} values of "
+                              "MAX_STUDY_RUNS", line, f"grid.{name}")
+        if exact:
+            return [lo + i * step for i in range(span + 1)]
+        return [round(lo + i * step, 12) for i in range(span + 1)]
 
     def samples(self, tree: Any, line: int | None, fixed: dict, grid: dict,
                 study_seed: int) -> list[dict]:
@@ -305,9 +317,14 @@ class _Values:
         if "count" not in tree:
             raise self._error("missing required key 'count'", line, "samples.count")
         count = tree["count"]
-        if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_RUNS:
-            raise self._error(f"must be an integer from 1 to {MAX_RUNS:,}, got {count!r}",
-                              tree.lines["count"], "samples.count")
+        if isinstance(count, bool) or not isinstance(count, int) or \
+                not 1 <= count <= MAX_STUDY_RUNS:
+            raise self._error(f"must be an integer from 1 to {MAX_STUDY_RUNS:,} "
+                              f"(MAX_STUDY_RUNS), got {count!r:.40}", tree.lines["count"],
+                              "samples.count")
+        _check_count(count * math.prod(len(v) for v in grid.values()),
+                     "the samples crossed with the grid have", tree.lines["count"],
+                     "samples.count", self)
         draws = {self._name("samples", k, tree.lines.get(k)): (v, tree.lines.get(k))
                  for k, v in tree.items() if k != "count"}
         if not draws:
@@ -332,8 +349,8 @@ class _Values:
                 picks = rng.integers(len(arg), size=count)
                 return [self._value(name, arg[int(i)], path, line) for i in picks]
             if how in ("uniform", "integers") and isinstance(arg, list) and len(arg) == 2 and \
-                    all(isinstance(v, int | float) and not isinstance(v, bool) for v in arg) \
-                    and arg[0] <= arg[1]:
+                    all(_finite_number(v, INT_DRAW if how == "integers" else FLOAT_DRAW)
+                        for v in arg) and arg[0] <= arg[1]:
                 lo, hi = arg
                 if how == "uniform":
                     drawn = [float(v) for v in rng.uniform(lo, hi, size=count)]
@@ -341,7 +358,8 @@ class _Values:
                     drawn = [int(v) for v in rng.integers(int(lo), int(hi) + 1, size=count)]
                 return [self._value(name, v, path, line) for v in drawn]
         raise self._error("expected {uniform: [LOW, HIGH]}, {integers: [LOW, HIGH]}, "
-                          "{choice: [A, B, ...]} or free_floor", line, path)
+                          "{choice: [A, B, ...]} or free_floor, with LOW <= HIGH, finite and "
+                          f"within +-{FLOAT_DRAW:g} (integers: +-{INT_DRAW:,})", line, path)
 
     def _free_floor(self, name: str, count: int, rng, layouts: list, line: int | None) -> list:
         """Points uniform over the scenario's floor, outside every obstacle."""
@@ -462,6 +480,29 @@ class _Values:
         if full.get("route") is not None:
             full["route"] = [list(p) for p in self.routes[full["route"]]]
         return {k: list(v) if isinstance(v, tuple) else v for k, v in full.items()}
+
+
+#: the bounds of a drawn sample: numpy draws integers as int64, and uniform floats from a
+#: span that must itself be finite
+INT_DRAW = 2**62
+FLOAT_DRAW = 1e300
+
+
+def _finite_number(value: Any, bound: float = math.inf) -> bool:
+    """A real number, not a bool, finite and within +-bound (400-digit integers included)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
+    try:
+        return math.isfinite(value) and abs(value) <= bound
+    except OverflowError:   # an integer too large for a float
+        return False
+
+
+def _check_count(count: int, what: str, line: int | None, field: str, values: _Values) -> None:
+    """Refuse a study of more runs than MAX_STUDY_RUNS before its combinations are built."""
+    if count > MAX_STUDY_RUNS:
+        raise values._error(f"{what} {count:,} combinations, more than the "
+                            f"{MAX_STUDY_RUNS:,} runs of MAX_STUDY_RUNS", line, field)
 
 
 def _columns(values: dict[str, Any]) -> dict[str, list]:
