@@ -107,6 +107,12 @@ DAMAGES = {
     "non-JSON metrics": sql("UPDATE runs SET metrics = '{\"score\": 1' WHERE rowid = 2"),
     "metrics a list": sql("UPDATE runs SET metrics = '[1, 2]' WHERE rowid = 1"),
     "ok run without metrics": sql("UPDATE runs SET metrics = NULL WHERE rowid = 3"),
+    "a metric that is a list": sql("UPDATE runs SET metrics = '{\"score\": [1]}' "
+                                   "WHERE rowid = 4"),
+    "wall time text": sql("UPDATE runs SET wall_s = 'slow' WHERE rowid = 5"),
+    "seed text": sql("UPDATE plan SET seed = 'abc' WHERE rowid = 3"),
+    "failed run without message": sql("UPDATE runs SET status = 'error', metrics = NULL "
+                                      "WHERE rowid = 6"),
     "non-JSON parameters": sql("UPDATE plan SET params = 'agvs=1' WHERE rowid = 1"),
     "a varied value missing": sql("UPDATE plan SET params = '{}' WHERE rowid = 2"),
     "missing meta kind": sql("DELETE FROM meta WHERE name = 'kind'"),

@@ -23,6 +23,8 @@ TABLES = {"meta": ["name", "value"],
           "runs": ["key", "status", "metrics", "error", "wall_s", "finished_at"]}
 #: what the plan's metadata must say for a report to be made of it
 REQUIRED_META = {"kind": str, "name": str, "varied": list}
+#: what a run's metric may be: a number, a yes/no, a label (a round's boxes) or nothing
+METRIC_TYPES = (int, float, str, type(None))
 #: the metadata written by later versions, checked when present
 OPTIONAL_META = {"description": str, "source": str, "seed": int, "sampled": list, "routes": dict}
 
@@ -123,32 +125,48 @@ def _meta(db: sqlite3.Connection) -> dict:
     return meta
 
 
-def _first(db: sqlite3.Connection, query: str, *args) -> str | None:
-    row = db.execute(query + " LIMIT 1", args).fetchone()
-    return None if row is None else row[0]
-
-
-def _not_an_object(column: str) -> str:
-    return (f"(CASE WHEN json_valid({column}) THEN json_type({column}) END) "
-            "IS NOT 'object'")
+def _objects(db: sqlite3.Connection, query: str):
+    """(key, value) of each row of `query` whose second column is JSON, parsed as the store
+    wrote it (Python's JSON, which SQLite's own JSON functions do not all read); the value is
+    None where the text is not a JSON object."""
+    for key, text in db.execute(query):
+        try:
+            value = json.loads(text)
+        except (TypeError, ValueError):
+            value = None
+        yield key, value if isinstance(value, dict) else None
 
 
 def _check_plan(db: sqlite3.Connection, varied: list[str]) -> None:
-    key = _first(db, f"SELECT key FROM plan WHERE {_not_an_object('params')}")
-    if key is not None:
-        raise DamagedStore(f"damaged: the parameters of planned run {key} are not a JSON object")
-    for name in varied:
-        key = _first(db, "SELECT key FROM plan WHERE json_type(params, ?) IS NULL",
-                     f'$."{name}"')
-        if key is not None:
-            raise DamagedStore(f"damaged: planned run {key} has no value of {name!r}, which the "
-                               "study varies")
+    bad = _first(db, "SELECT key FROM plan WHERE typeof(idx) != 'integer' OR "
+                 "typeof(seed) != 'integer' OR typeof(repeat) != 'integer'")
+    if bad is not None:
+        raise DamagedStore(f"damaged: planned run {bad} has a place, seed or repeat that is not "
+                           "an integer")
+    for key, params in _objects(db, "SELECT key, params FROM plan"):
+        if params is None:
+            raise DamagedStore(f"damaged: the parameters of planned run {key} are not a JSON "
+                               "object")
+        missing = [name for name in varied if name not in params]
+        if missing:
+            raise DamagedStore(f"damaged: planned run {key} has no value of {missing[0]!r}, "
+                               "which the study varies")
 
 
 def _check_runs(db: sqlite3.Connection) -> None:
-    key = _first(db, f"SELECT key FROM runs WHERE status = 'ok' AND {_not_an_object('metrics')}")
-    if key is not None:
-        raise DamagedStore(f"damaged: the metrics of run {key} are not a JSON object")
-    key = _first(db, "SELECT key FROM runs WHERE status = 'error' AND error IS NULL")
-    if key is not None:
-        raise DamagedStore(f"damaged: failed run {key} has no error message")
+    bad = _first(db, "SELECT key FROM runs WHERE typeof(wall_s) NOT IN ('real', 'integer') OR "
+                 "(status = 'error' AND typeof(error) != 'text')")
+    if bad is not None:
+        raise DamagedStore(f"damaged: run {bad} has no wall time or, failed, no error message")
+    for key, metrics in _objects(db, "SELECT key, metrics FROM runs WHERE status = 'ok'"):
+        if metrics is None:
+            raise DamagedStore(f"damaged: the metrics of run {key} are not a JSON object")
+        odd = [k for k, v in metrics.items() if not isinstance(v, METRIC_TYPES)]
+        if odd:
+            raise DamagedStore(f"damaged: the metric {odd[0]!r} of run {key} is not a number, "
+                               "a yes/no, a label or empty")
+
+
+def _first(db: sqlite3.Connection, query: str) -> str | None:
+    row = db.execute(query + " LIMIT 1").fetchone()
+    return None if row is None else row[0]
