@@ -56,6 +56,10 @@ NOT_A_LAYOUT = "name: not a layout\n"
      "needs an AMR"),
     ("kind: patrol\nfixed: {layout: /etc/passwd}\n", 2, "fixed.layout",
      "top level must be a mapping"),
+    ("kind: patrol\nroutes: {r: [[1.2, 1.2], [500.0, 1.2]]}\nfixed: {leak: [7.0, 1.2]}\n"
+     "grid:\n  route: [r]\n", 2, "routes.r",
+     "route point 2 (500.00, 1.20) is off the floor [0.00, 20.00] x [0.00, 12.00] of "
+     "patrol_factory.yaml"),
 ])
 def test_a_run_that_could_not_start_refuses_the_study_before_any_run(tmp_path, capsys, text,
                                                                      line, field, problem):

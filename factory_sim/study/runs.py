@@ -121,7 +121,7 @@ def _patrol(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
 #: the inputs `preflight` builds a run of each kind from (None: all of them)
 PREFLIGHT_INPUTS = {"round": None,
                     "shift": ("layout", "robot", "agvs", "start", "dispatch", "traffic"),
-                    "patrol": ("layout", "robot")}
+                    "patrol": ("layout", "robot", "route")}
 
 
 def preflight(kind: str, inputs: dict[str, Any]) -> None:
@@ -137,7 +137,12 @@ def preflight(kind: str, inputs: dict[str, Any]) -> None:
         start_shift(_floor(p["layout"]), p["robot"], p["agvs"], p["start"], 0,
                     dispatch=p["dispatch"], traffic=p["traffic"])
     else:
-        load_scenario(p["layout"])
+        scenario, source = load_scenario(p["layout"])
+        if p["route"] is not None:   # the study's route, checked as the scenario's own is
+            try:
+                dataclasses.replace(scenario, route=tuple(map(tuple, p["route"]))).validate()
+            except ValueError as err:
+                raise ValueError(f"--route: {err} of {Path(source).name}") from None
         load_amr(p["robot"])
 
 

@@ -108,7 +108,8 @@ def load_study(path: str | Path, seed: int | None = None) -> Study:
     head = build(_Header, _submap(tree, HEADER_KEYS))
     if seed is not None:
         head = dataclasses.replace(head, seed=seed)
-    values = _Values(head.kind, file, Path(file).parent, head.routes)
+    values = _Values(head.kind, file, Path(file).parent, head.routes,
+                     getattr(tree.get("routes"), "lines", {}))
     fixed = values.fixed(tree.get("fixed"), tree.lines.get("fixed", tree.line))
     grid = values.grid(tree.get("grid"), tree.lines.get("grid", tree.line), fixed)
     samples = values.samples(tree.get("samples"), tree.lines.get("samples", tree.line),
@@ -202,9 +203,11 @@ def _submap(tree: YamlMap, keys) -> YamlMap:
 class _Values:
     """Checks each value where it was written and turns parameters into a run's inputs."""
 
-    def __init__(self, kind: str, file: str, folder: Path, routes: dict) -> None:
+    def __init__(self, kind: str, file: str, folder: Path, routes: dict,
+                 route_lines: dict[str, int]) -> None:
         self.kind, self.schema = kind, PARAMS[kind]
         self.file, self.folder, self.routes = file, folder, routes
+        self.route_lines = route_lines
         self.names = [f.name for f in dataclasses.fields(self.schema)]
         self.where: dict[str, tuple[str, int | None]] = {}
         self.grid_values: dict[str, list] = {}
@@ -455,6 +458,8 @@ class _Values:
         except (ValueError, OSError) as err:
             name = self._culprit(err, inputs)
             path, line = self._origin(name, params[name]) if name in params else (name, None)
+            if name == "route":   # a waypoint: where the route is written
+                path, line = f"routes.{params[name]}", self.route_lines.get(params[name])
             problem = str(err).removeprefix(f"--{name.replace('_', '-')}: ")
             raise self._error(problem, line, path) from None
         self._preflown.add(identity)
