@@ -65,7 +65,10 @@ def _check_size(path: Path) -> None:
     page = int.from_bytes(header[16:18], "big")
     page = 65536 if page == 1 else page
     pages = int.from_bytes(header[28:32], "big")
-    counted = header[92:96] == header[24:28]   # the header's page count is up to date
+    # The header's page count, when up to date; not while a write-ahead log holds pages that
+    # a checkpoint, perhaps stopped half-way, copies into the file (the log is then read first)
+    wal = path.with_name(path.name + "-wal")
+    counted = header[92:96] == header[24:28] and not (wal.exists() and wal.stat().st_size)
     if size % page or (counted and pages * page > size):
         raise DamagedStore(f"damaged: cut short ({size} bytes, not the "
                            f"{max(pages, size // page + 1)} pages of {page} bytes it has)")
