@@ -36,7 +36,8 @@ MAX_POLYGON_POINTS = 100
 MAX_WAYPOINTS = 1_000        # waypoints of a working route, in a file or on the command line
 # Points of a route's densely evaluated spline (every 1 cm): 10 km of route in ~250 MB of arrays.
 MAX_ROUTE_SAMPLES = 1_000_000
-# Control steps of one continuous run (duration / period): a day of the 40 ms loop.
+# Control steps of one continuous run (duration / period): a day of the 40 ms loop. A plan's or
+# a route's drive stops at 600 s, under this at the shortest period a robot file may give (1 ms).
 MAX_CONTROL_STEPS = 2_160_000
 MAX_GAS_SENSORS = 16
 MAX_SEED = 2**63 - 1     # seeds are stored and compared as 64-bit integers

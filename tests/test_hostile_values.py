@@ -458,6 +458,11 @@ def test_waypoints_and_grids_are_counted_before_allocation(worker, tmp_path):
     check_answer(_cli(worker, "route", "--layout", file), str(file),
                  f"more than MAX_DILATION_WORK = {limits.MAX_DILATION_WORK:,}")
     amr = yaml.safe_load(shipped_path("robots", "thesis_amr.yaml").read_text())
+    wide = tmp_path / "wide.yaml"
+    wide.write_text(yaml.safe_dump({**amr, "width_m": 5.0, "length_m": 5.0}))
+    for argv in (["plan"], ["route"], ["patrol"], ["bench", "planners"]):
+        check_answer(_cli(worker, *argv, "--robot", wide), f"with the robot of {wide}",
+                     "more than MAX_DILATION_REACH_CELLS")
     amr["controller"] |= {"period_s": 0.001, "v0_mps": 0.02}
     robot = tmp_path / "fast.yaml"
     robot.write_text(yaml.safe_dump(amr))

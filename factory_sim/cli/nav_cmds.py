@@ -148,6 +148,8 @@ def cmd_bench(args) -> int:
     output(args.plot, ".png", "--plot")
     amr = load_amr(args.robot)
     loaded = [(name, load_scenario(name)[0]) for name in planner_bench.SCENARIOS]
+    for name, scenario in loaded:
+        check_map_budget(scenario, name, robot_radius_m(amr), amr_file(args.robot))
     rows = planner_bench.bench(loaded, amr, runs=args.runs,
                                progress=progress_bar("planning and driving"))
     if args.json:
