@@ -28,7 +28,7 @@ from factory_sim import limits
 from factory_sim.cli import build_parser
 from factory_sim.cli.common import HOURS
 from factory_sim.cli.patrol_cmd import MAX_TIME
-from factory_sim.config import ConfigError, load_config
+from factory_sim.config import ConfigError, build
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.build import bound_problem, metadata_of
 from factory_sim.config.gas import GasArrayConfig, PlumeConfig
@@ -45,7 +45,7 @@ WORKER = textwrap.dedent(f"""
     import contextlib, io, json, resource, sys, traceback
     resource.setrlimit(resource.RLIMIT_AS, ({MEMORY_BUDGET}, {MEMORY_BUDGET}))
     from factory_sim.cli import main
-    from factory_sim.config import ConfigError, load_config
+    from factory_sim.config import ConfigError, build
     from factory_sim.config import gas, lidar
     from factory_sim.config.shipped import load_amr, load_scenario
     from factory_sim.missions.patrol import run_patrol
@@ -401,23 +401,62 @@ def test_only_regular_files_are_read_and_a_path_means_that_path(worker, tmp_path
     assert _cli(worker, "round", "1", "--layout", "robot_at_factory_lite.yaml")["rc"] == 0
 
 
-LISTS = [(cls, f.name, f.metadata["max_len"], path)
-         for kind, (cls, path, _) in FILE_KINDS.items() if path is not None
-         for f in dataclasses.fields(cls) if "max_len" in f.metadata]
+def _sections(cls, tree):
+    """(dataclass, its part of the tree) for every section of a file, nested ones included."""
+    yield cls, tree
+    hints = get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        tp, value = _unwrap(hints[f.name]), tree.get(f.name)
+        items = value if get_origin(tp) is tuple and isinstance(value, list) else [value]
+        inner = _unwrap(get_args(tp)[0]) if get_origin(tp) is tuple else tp
+        if dataclasses.is_dataclass(inner):
+            for item in items:
+                if isinstance(item, dict):
+                    yield from _sections(inner, item)
 
 
-@pytest.mark.parametrize(("cls", "name", "limit", "path"), LISTS,
-                         ids=[f"{c.__name__}.{n}" for c, n, _, _ in LISTS])
-def test_a_list_one_over_its_limit_is_refused_naming_the_limit(tmp_path, cls, name, limit,
-                                                               path):
-    tree = yaml.safe_load(path.read_text())
-    item = (tree.get(name) or [[0.0, 0.0]])[0]
-    tree[name] = [item] * (getattr(limits, limit) + 1)
-    file = tmp_path / "long.yaml"
-    file.write_text(yaml.safe_dump(tree))
-    with pytest.raises(ConfigError, match=rf"^{file}:\d+: {name}: \d+ items are more than "
+def _lists():
+    """Every list field with a limit, with a section of a shipped file that has such a list."""
+    found = {}
+    for cls, path, _ in FILE_KINDS.values():
+        if path is not None:
+            for owner, tree in _sections(cls, yaml.safe_load(path.read_text())):
+                for f in dataclasses.fields(owner):
+                    if "max_len" in f.metadata and tree.get(f.name):
+                        found.setdefault((owner, f.name), tree)
+    return found
+
+
+LISTS = _lists()
+
+
+def test_every_limited_list_is_tried():
+    limited = {(c, f.name) for cls, _, _ in FILE_KINDS.values() for c in _dataclasses(cls)
+               for f in dataclasses.fields(c) if "max_len" in f.metadata}
+    assert limited - set(LISTS) == set()
+
+
+def _dataclasses(cls, seen=None) -> set[type]:
+    seen = set() if seen is None else seen
+    if cls not in seen:
+        seen.add(cls)
+        for f in dataclasses.fields(cls):
+            for leaf in _leaf_types(get_type_hints(cls)[f.name]):
+                if dataclasses.is_dataclass(leaf):
+                    _dataclasses(leaf, seen)
+    return seen
+
+
+@pytest.mark.parametrize(("cls", "name"), sorted(LISTS, key=lambda k: (k[0].__name__, k[1])),
+                         ids=lambda v: v if isinstance(v, str) else v.__name__)
+def test_a_list_one_over_its_limit_is_refused_naming_the_limit(cls, name):
+    """Measured before its items are built: the message names the field and the limit."""
+    limit = dataclasses.fields(cls)[[f.name for f in dataclasses.fields(cls)].index(name)]
+    limit = limit.metadata["max_len"]
+    tree = {**LISTS[cls, name], name: [LISTS[cls, name][name][0]] * (getattr(limits, limit) + 1)}
+    with pytest.raises(ConfigError, match=rf"^<dict>: {name}: \d+ items are more than "
                                           rf"{limit} = {getattr(limits, limit)}$"):
-        load_config(cls, file)
+        build(cls, tree)
 
 
 def test_an_empty_layout_is_refused(worker, tmp_path):
