@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from factory_sim.audit import _rectangles_overlap, body_overlaps
 from factory_sim.competition import _drawn_arrangement, arrangements, run_round
-from factory_sim.config.shipped import load_layout, shipped_path
+from factory_sim.config.shipped import load_agv, load_layout, shipped_path
 from factory_sim.fleet.body import AgvBody
 from factory_sim.fleet.clearance import conflicts, edge_key
 from factory_sim.floor import Floor
@@ -146,3 +146,29 @@ def test_conflicting_resources_are_never_held_at_once(field, kit_agv):
                 for e0, s0, a in spans:
                     for e1, s1, b in by_res.get(other, ()):
                         assert a == b or e0 <= s1 + 1e-9 or e1 <= s0 + 1e-9, (res, other)
+
+
+def test_agvs_wait_at_refuges_and_leave_them_safely(field):
+    """Two parking bays far enough from everything are refuges: AGVs that cannot go on stand
+    there (open-ended) and back out later, still without a body overlap or a stall."""
+    import yaml
+
+    from factory_sim.config.build import build
+    from factory_sim.config.layout import LayoutConfig
+    from factory_sim.fleet.clearance import refuges
+
+    d = yaml.safe_load(shipped_path("layouts", "robot_at_factory_lite.yaml").read_text())
+    d["lines"] += [{"name": f"bay_{k}", "points": [[x, -0.364], [x, -1.0]]}
+                   for k, x in ((1, -0.3), (2, 0.15))]
+    d["places"] += [{"name": f"park{k}", "kind": "parking", "part_at": [x, -1.0],
+                     "approach": "south"} for k, x in ((1, -0.3), (2, 0.15))]
+    floor = Floor(build(LayoutConfig, d), "<bays>")
+    assert refuges(floor, load_agv()) == ("park1", "park2")
+    visits = 0
+    for agvs in (2, 3):
+        for boxes in arrangements(3):
+            r = run_round(3, boxes, agvs, floor=floor)
+            assert r.finished and r.collisions == 0 and r.deadlocks == 0, (boxes, agvs)
+            assert not r.part_errors
+            visits += sum(e["kind"] == "move" and e["to"].startswith("park") for e in r.event_log)
+    assert visits > 0

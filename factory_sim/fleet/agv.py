@@ -71,9 +71,9 @@ class Agv:
             if self.escape is not None:
                 yield from self._drive(self.escape, self.escape_s)
                 continue
-            if grant is not None:   # ask again when it might leave, or on a change before
-                yield traffic.changed | env.timeout(grant.start - env.now)
-                continue
+            if grant is not None and grant.start < math.inf:   # ask again when it might
+                yield traffic.changed | env.timeout(grant.start - env.now)   # leave, or sooner
+                continue                                                    # on a change
             run.blocked.add(self.id)   # no departure at any time yet (a fleet must never be)
             yield traffic.changed
             run.blocked.discard(self.id)
