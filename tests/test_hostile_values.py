@@ -21,7 +21,7 @@ from typing import Any, Union, get_args, get_origin, get_type_hints
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from factory_sim import limits
@@ -45,7 +45,7 @@ WORKER = textwrap.dedent(f"""
     import contextlib, io, json, resource, sys, traceback
     resource.setrlimit(resource.RLIMIT_AS, ({MEMORY_BUDGET}, {MEMORY_BUDGET}))
     from factory_sim.cli import main
-    from factory_sim.config import ConfigError, build
+    from factory_sim.config import ConfigError, load_config
     from factory_sim.config import gas, lidar
     from factory_sim.config.shipped import load_amr, load_scenario
     from factory_sim.missions.patrol import run_patrol
@@ -191,6 +191,15 @@ def _set(tree: dict, path: tuple, value: Any) -> dict:
     return tree
 
 
+def _get(tree: dict, path: tuple) -> Any:
+    node = tree
+    for key in path:
+        if not isinstance(node, (dict, list)) or (isinstance(node, dict) and key not in node):
+            return None
+        node = node[key]
+    return node
+
+
 def dotted(path: tuple) -> str:
     """The field path as the config builder names it: ``lines[0].points[1][0]``."""
     text = ""
@@ -273,7 +282,7 @@ def check_answer(answer: dict, where: str | tuple[str, ...],
         assert expected in lines[0], lines[0]
 
 
-@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           database=None)
 @given(data=st.data())
 def test_hostile_numbers_in_files_are_refused_in_one_line_or_run(worker, tmp_path_factory,
@@ -283,8 +292,12 @@ def test_hostile_numbers_in_files_are_refused_in_one_line_or_run(worker, tmp_pat
     kind = data.draw(st.sampled_from(sorted(FILE_KINDS)))
     cls, base_path, (op, argv) = FILE_KINDS[kind]
     path, owner, f = data.draw(st.sampled_from(SLOTS[kind]))
-    value = data.draw(NUMBERS)
-    tree = _set(_base(cls, base_path), path, value)
+    base = _base(cls, base_path)
+    shipped = _get(base, path)
+    near = (st.floats(0.5, 2.0).map(lambda k: type(shipped)(shipped * k))
+            if isinstance(shipped, (int, float)) and not isinstance(shipped, bool) else NUMBERS)
+    value = data.draw(st.one_of(NUMBERS, near))   # hostile, or a plausible change of the file
+    tree = _set(base, path, value)
     if base_path is not None and kind in ("planning", "patrol"):   # its fleet's layout by name
         tree.get("fleet", {}).setdefault("layout", "patrol_factory_lines.yaml")
     file = tmp_path_factory.mktemp(kind) / f"hostile_{kind}.yaml"
@@ -292,6 +305,7 @@ def test_hostile_numbers_in_files_are_refused_in_one_line_or_run(worker, tmp_pat
     case = ({"op": "cli", "argv": [a.replace("{}", str(file)) for a in argv]} if op == "cli"
             else {"op": op, "path": str(file)})
     answer = worker.ask(case)
+    event("ran" if answer["rc"] == 0 else "refused")
     tp = _unwrap(get_type_hints(owner)[f.name])
     tp = tp if tp in (int, float) else _leaf_types(tp)[0]
     built = _as_built(value, tp)
@@ -356,7 +370,7 @@ def _option_bounds(option: str):
             "--agvs": {"min": 1, "max": limits.MAX_AGVS}}.get(option)
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           database=None)
 @given(data=st.data())
 def test_hostile_numbers_in_options_are_refused_in_one_line_or_run(worker, data):
@@ -369,6 +383,7 @@ def test_hostile_numbers_in_options_are_refused_in_one_line_or_run(worker, data)
     text = template.replace("{}", str(value) if isinstance(value, int) else repr(value))
     # `--option=-1e+16`: argparse takes a lone `-1e+16` for an option of its own
     answer = worker.ask({"op": "cli", "argv": [*argv, f"{option}={text}"]})
+    event("ran" if answer["rc"] == 0 else "refused")
     meta = _option_bounds(option)
     if option in INTEGER_OPTIONS and not isinstance(value, int):
         check_answer(answer, option, "is not an integer")
