@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 from factory_sim import limits
 from factory_sim.cli import build_parser
 from factory_sim.cli.common import HOURS
+from factory_sim.cli.nav_cmds import WEIGHT
 from factory_sim.cli.patrol_cmd import MAX_TIME
 from factory_sim.config import ConfigError, build
 from factory_sim.config.amr import AmrConfig
@@ -365,7 +366,7 @@ def _option_bounds(option: str):
     """The bounds an option shares with a file field, where it has one to share."""
     return {"--machine-delay": metadata_of(DelayConfig, "s"), "--leak-time": LEAK_TIME,
             "--threshold": THRESHOLD, "--leak": COORD, "--start": COORD, "--goal": COORD,
-            "--route": COORD, "--max-time": MAX_TIME, "--hours": HOURS,
+            "--route": COORD, "--max-time": MAX_TIME, "--hours": HOURS, "--weight": WEIGHT,
             "--seed": {"min": 0, "max": limits.MAX_SEED},
             "--agvs": {"min": 1, "max": limits.MAX_AGVS}}.get(option)
 

@@ -18,10 +18,14 @@ from .common import (
     add_common_options,
     bounded_int,
     check_map_budget,
+    number,
     output,
     parse_xy,
     progress_bar,
 )
+
+#: a heuristic weight: 1 is A*, and beyond a million the search is greedy in all but name
+WEIGHT = {"min": 1.0, "max": 1e6, "unit": ""}
 
 
 def add_parsers(sub) -> None:
@@ -34,7 +38,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--start", help="X,Y in metres (default: the scenario's)")
     p.add_argument("--goal", help="X,Y in metres (default: the scenario's)")
     p.add_argument("--planner", default="astar", choices=sorted(PLANNERS))
-    p.add_argument("--weight", type=float, help="heuristic weight (astar, wastar)")
+    p.add_argument("--weight", help="heuristic weight (astar, wastar), 1 to 1e6")
     p.add_argument("--smooth", action="store_true", help="shortcut the path before driving it")
     p.add_argument("--odometry-feedback", action="store_true",
                    help="steer from the encoders' odometry instead of the true pose")
@@ -73,12 +77,13 @@ def cmd_plan(args) -> int:
     check_map_budget(scenario, source, robot_radius_m(amr), amr_file(args.robot))
     start = parse_xy(args.start, "--start") if args.start else None
     goal = parse_xy(args.goal, "--goal") if args.goal else None
-    if args.weight is not None and (args.planner == "rrtstar" or not 1 <= args.weight < 1e6):
-        raise UsageError("--weight: needs astar or wastar and a finite weight >= 1")
+    if args.weight is not None and args.planner == "rrtstar":
+        raise UsageError("--weight: needs astar or wastar")
+    weight = None if args.weight is None else number(args.weight, WEIGHT, "--weight")
     planner_bench.warm_up()
     result = navigate(scenario, amr, start=start, goal=goal, planner=args.planner,
-                      seed=args.seed, options=None if args.weight is None else
-                      {"weight": args.weight}, smooth=args.smooth, drive=not args.no_drive,
+                      seed=args.seed, options=None if weight is None else
+                      {"weight": weight}, smooth=args.smooth, drive=not args.no_drive,
                       odometry_feedback=args.odometry_feedback, source=source)
     if args.json:
         print(json.dumps(result.to_dict()))
