@@ -532,3 +532,15 @@ def test_a_route_too_long_to_sample_is_refused(worker, tmp_path):
     route = ";".join(f"{8990 if i % 2 else 10},3" for i in range(200))
     check_answer(_cli(worker, "route", "--layout", file, "--route", route), "--route",
                  f"more than MAX_ROUTE_SAMPLES = {limits.MAX_ROUTE_SAMPLES:,}")
+
+
+def test_a_wall_over_a_place_is_one_line(worker, tmp_path):
+    """A wall stretched over a machine's input cuts every line to it: said of the place."""
+    tree = yaml.safe_load(shipped_path("layouts", "factory_grid.yaml").read_text())
+    wall = next(w for w in tree["walls"] if w["name"] == "machine_a2")
+    wall["min"][0] = 0.0
+    file = tmp_path / "cut.yaml"
+    file.write_text(yaml.safe_dump(tree))
+    answer = _cli(worker, "shift", "--hours", "0.05", "--layout", file)
+    assert answer["rc"] == 2
+    check_answer(answer, str(file), "place 'a2_in' must be the end of a lane (it has 0 edges)")
