@@ -1,13 +1,13 @@
 """Building frozen dataclasses from loaded configuration trees.
 
 The dataclass is the schema: field annotations give the types, defaults make fields optional,
-and field metadata adds bounds (``min``, ``gt``, ``max``, with their ``unit``) and sequence
-lengths (``len``, or ``max_len``: the name of a `factory_sim.limits` constant). Bounds apply to
-every number of a field, so a `Point` field bounds both coordinates. A float must be finite
-whatever its bounds, and a sequence is measured before its items are converted, so a value never
-reaches the code below as NaN, infinity or an allocation nobody budgeted. Every problem becomes a
-one-line `ConfigError` naming the file, the line and the dotted field path, so a wrong value in a
-layout file is found without reading a traceback.
+and field metadata adds bounds (``min``, ``gt``, ``max``, with their ``unit`` and, optionally,
+``why``) and sequence lengths (``len``, or ``max_len``: the name of a `factory_sim.limits`
+constant). Bounds apply to every number of a field, so a `Point` field bounds both coordinates.
+A float must be finite whatever its bounds, and a sequence is measured before its items are
+converted, so a value never reaches the code below as NaN, infinity or an allocation nobody
+budgeted. Every problem becomes a one-line `ConfigError` naming the file, the line and the
+dotted field path, so a wrong value in a layout file is found without reading a traceback.
 """
 
 from __future__ import annotations
