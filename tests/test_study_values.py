@@ -82,7 +82,7 @@ def test_the_good_runs_of_those_studies_still_run(tmp_path, capsys):
     (["--dask", "nonsense://x"], "--dask: 'nonsense://x' is not a scheduler address"),
     (["--dask", "tcp://host"], "--dask: 'tcp://host' is not a scheduler address"),
     (["--dask", "tcp://host:99999"], "port 99999 is not from 1 to 65535"),
-    (["--seed", str(2**63)], "argument --seed: must be between 0 and"),
+    (["--seed", str(2**63)], "argument --seed: must be <= 9223372036854775807"),
 ])
 def test_bad_options_are_one_line_and_create_nothing(tmp_path, capsys, monkeypatch, options,
                                                      problem):
