@@ -102,6 +102,7 @@ def test_shift_refuses_a_negative_length():
     assert p.returncode == 2 and "--hours" in p.stderr and "Traceback" not in p.stderr
 
 
+@pytest.mark.slow
 def test_round_animation_is_a_gif_with_a_frame_per_second(tmp_path):
     gif = tmp_path / "r1.gif"
     p = run("round", "1", "--agvs", "3", "--animate", str(gif))

@@ -197,6 +197,7 @@ def good_rounds(jobs, field):
     return results
 
 
+@pytest.mark.slow
 @needs_host_tools
 def test_the_host_build_wins_every_round_from_the_sw_start(firmware_dir, field):
     """Driven by the firmware with no slip, round 1, the 15 arrangements of round 2 and all 81
@@ -301,6 +302,7 @@ def avr_round(job):
             [as_frames(out) for _, out in r.transcript], replayed)
 
 
+@pytest.mark.slow
 @needs_simavr
 def test_the_avr_image_in_simavr_steps_as_the_host_build_and_wins_round_3(avr_dir):
     """Five arrangements with the unmodified AVR image in the loop: it wins each round, and the

@@ -235,6 +235,7 @@ def test_a_round_through_1_percent_garbled_bytes_is_the_clean_round(host_hil, se
     assert fw["resends"] >= fw["frames_dropped"] // 2
 
 
+@pytest.mark.slow
 @needs_simavr
 def test_the_avr_image_in_simavr_plays_a_garbled_round_as_a_clean_one(tmp_path, host_hil):
     """The unmodified AVR image behind 1 % garbled bytes: the round of the host build on a

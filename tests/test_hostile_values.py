@@ -285,6 +285,7 @@ def check_answer(answer: dict, where: str | tuple[str, ...],
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           database=None)
+@pytest.mark.slow
 @given(data=st.data())
 def test_hostile_numbers_in_files_are_refused_in_one_line_or_run(worker, tmp_path_factory,
                                                                    data):

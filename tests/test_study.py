@@ -240,6 +240,7 @@ def stored_count(out: Path) -> int:
         db.close()
 
 
+@pytest.mark.slow
 def test_sigkill_at_random_moments_then_resume_gives_the_uninterrupted_store(tmp_path):
     path = write(tmp_path, KILL_STUDY)
     study = load_study(path)
@@ -308,6 +309,7 @@ def test_a_shipped_study_runs_and_reports_with_its_plot(tmp_path, capsys):
     assert len(rows) == 120 and all(",ok," in r for r in rows)
 
 
+@pytest.mark.slow
 def test_an_unreachable_dask_scheduler_is_one_line(tmp_path, capsys):
     pytest.importorskip("distributed")
     path = write(tmp_path, SMALL_SHIFT)

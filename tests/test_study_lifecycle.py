@@ -165,6 +165,7 @@ def _interrupt(command: list[str], out: Path, signals: list[int], rng: random.Ra
     return outcomes
 
 
+@pytest.mark.slow
 def test_sigkill_of_the_main_process_leaves_no_worker_and_the_study_resumes(
         study_file, uninterrupted, tmp_path):
     out = tmp_path / "out"
@@ -173,6 +174,7 @@ def test_sigkill_of_the_main_process_leaves_no_worker_and_the_study_resumes(
     assert runs_of(out) == uninterrupted        # same runs, same metrics, each once
 
 
+@pytest.mark.slow
 def test_sigterm_or_sighup_stops_the_study_cleanly_and_it_resumes(
         study_file, uninterrupted, tmp_path):
     out = tmp_path / "out"
