@@ -1,8 +1,8 @@
-"""Shared fixtures: the shipped field, built once per test session."""
+"""Shared fixtures: the shipped field and robots, built once per test session."""
 
 import pytest
 
-from factory_sim.config.shipped import load_agv, load_layout
+from factory_sim.config.shipped import load_agv, load_amr, load_layout
 from factory_sim.floor import Floor
 
 
@@ -15,3 +15,8 @@ def field() -> Floor:
 @pytest.fixture(scope="session")
 def kit_agv():
     return load_agv()
+
+
+@pytest.fixture(scope="session")
+def amr():
+    return load_amr()

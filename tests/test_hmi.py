@@ -12,18 +12,13 @@ import sys
 import numpy as np
 import pytest
 
-from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.config.shipped import load_scenario
 from factory_sim.hmi.camera import forward_view
 from factory_sim.hmi.protocol import MAX_BYTES, ProtocolError, parse
 from factory_sim.hmi.session import PatrolSession
 from factory_sim.missions.navigate import NavigationError
 from factory_sim.missions.patrol import run_patrol
 from factory_sim.world.raycast import segments_of
-
-
-@pytest.fixture(scope="module")
-def amr():
-    return load_amr()
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.config.shipped import load_scenario
 from factory_sim.hmi.protocol import MESSAGES, ProtocolError, parse
 from factory_sim.hmi.session import PatrolSession
 from factory_sim.limits import MAX_ROUTE_SPAN_M, MAX_ROUTE_WAYPOINTS
@@ -30,11 +30,6 @@ NUMERIC = {(kind, name) for kind, fields in MESSAGES.items()
 GOOD = {"add_waypoint": {"x": 4.0, "y": 1.0}, "remove_waypoint": {"x": 4.0, "y": 1.0},
         "speed": {"factor": 2.0}, "leak": {"x": 8.0, "y": 5.0},
         "drive": {"forward": 0.5, "turn": 0.0}, "competition": {"round": 1, "boxes": "BBBB"}}
-
-
-@pytest.fixture(scope="module")
-def amr():
-    return load_amr()
 
 
 @pytest.fixture(scope="module")

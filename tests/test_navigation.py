@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.config.shipped import load_scenario
 from factory_sim.missions import planner_bench
 from factory_sim.missions.navigate import NavigationError, navigate
 
@@ -14,11 +14,6 @@ from factory_sim.missions.navigate import NavigationError, navigate
 def run(*args):
     return subprocess.run([sys.executable, "-m", "factory_sim.cli", *args], capture_output=True,
                           text=True, timeout=300)
-
-
-@pytest.fixture(scope="module")
-def amr():
-    return load_amr()
 
 
 @pytest.fixture(scope="module")

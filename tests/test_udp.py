@@ -42,7 +42,7 @@ from factory_sim.bridge.protocol import (
     decode,
     encode,
 )
-from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.config.shipped import load_scenario
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "udp_client.py"
 WAYPOINTS = ((3.0, 1.2), (6.5, 1.3), (7.0, 3.0), (7.0, 5.5))
@@ -56,11 +56,6 @@ WAIT_S = 30.0     # a hang guard only: every test ends on behaviour, never on th
 @pytest.fixture(scope="module")
 def scenario():
     return load_scenario("patrol_factory.yaml")[0]
-
-
-@pytest.fixture(scope="module")
-def amr():
-    return load_amr()
 
 
 def make_robot(scenario, amr, seed=0, scans=False):

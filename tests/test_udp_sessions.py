@@ -27,7 +27,7 @@ from factory_sim.bridge.protocol import (
     encode,
     newer,
 )
-from factory_sim.config.shipped import load_amr, load_scenario
+from factory_sim.config.shipped import load_scenario
 from factory_sim.limits import MAX_ROUTE_SPAN_M, MAX_ROUTE_WAYPOINTS
 
 WAYPOINTS = ((3.0, 1.2), (6.5, 1.3), (7.0, 3.0), (7.0, 5.5))
@@ -41,11 +41,6 @@ ROUTE_PEAK_BYTES = 8 * 2**20
 @pytest.fixture(scope="module")
 def scenario():
     return load_scenario("patrol_factory.yaml")[0]
-
-
-@pytest.fixture(scope="module")
-def amr():
-    return load_amr()
 
 
 def robot(scenario, amr, seed=0):
