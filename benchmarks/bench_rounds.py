@@ -18,7 +18,7 @@ import simpy
 from factory_sim import run_round
 from factory_sim.competition import ROUND_TYPES, arrangements
 from factory_sim.config.shipped import load_agv, load_layout
-from factory_sim.fleet.operation import FleetRun, SeededGenerator
+from factory_sim.fleet.model import FloorModel
 from factory_sim.floor import Floor
 from factory_sim.parts import parse_boxes
 
@@ -76,8 +76,7 @@ def main() -> None:
         total = 0
         for i, placed in enumerate(parts):
             env = CountingEnvironment() if count else simpy.Environment()
-            run = FleetRun(floor, agv, 1, "sw", SeededGenerator(i), ROUND_TYPES[3],
-                           layout.processing, env=env)
+            run = FloorModel(floor, 1, agv, "sw", seed=i, part_types=ROUND_TYPES[3], env=env)
             for place, ptype in placed:
                 run.plant.add_part(ptype, place)
             run.run_until(env.event(), 600.0)

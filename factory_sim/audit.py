@@ -178,9 +178,9 @@ def body_overlaps(log, floor: Floor, agv: AgvConfig, until: float) -> int:
     robot's rectangles (`AgvBody`), and overlap is the separating-axis test; nothing here
     asks the traffic manager what it meant to keep apart.
     """
+    if not math.isfinite(until) or len({r[2] for r in log if r[1] == "enter"}) < 2:
+        return 0   # overlaps are of two different AGVs: a lone one needs no replay
     paths = trajectories(log, floor, agv)
-    if len(paths) < 2 or not math.isfinite(until):
-        return 0
     body = AgvBody.of(agv)
     speed = max(agv.line_speed_mps, agv.back_speed_mps,
                 math.radians(agv.turn_rate_dps) * body.reach_m)

@@ -14,7 +14,7 @@ from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import DelayConfig, LayoutConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.shipped import load_agv, load_layout
-from factory_sim.fleet.operation import FleetRun, SeededGenerator
+from factory_sim.fleet.model import FloorModel, SeededGenerator
 from factory_sim.floor import Floor
 from factory_sim.parts import PLACEMENTS_TO_FINISH, PartType, boxes_text, parse_boxes
 from factory_sim.results import EventLog, RunResult
@@ -138,9 +138,8 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
             router = table_router_for(floor, agv_cfg, start)
         except ValueError as err:   # a floor or robot the table format cannot express
             raise RoundError(f"--routes tables: {err}") from None
-    run = FleetRun(floor, agv_cfg, agvs, start, rng, ROUND_TYPES[round],
-                   delay or floor.layout.processing, dispatch=dispatch, traffic=traffic,
-                   router=router)
+    run = FloorModel(floor, agvs, agv_cfg, start, rng=rng, part_types=ROUND_TYPES[round],
+                     delay=delay, dispatch=dispatch, traffic=traffic, router=router)
     for place, ptype in zip(incoming, types, strict=True):
         run.plant.add_part(ptype, place.name)
     done = run.plant.when_delivered(len(types))

@@ -13,7 +13,7 @@ from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import SupplyConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.shipped import load_agv, load_layout
-from factory_sim.fleet.operation import FleetRun, SeededGenerator
+from factory_sim.fleet.model import FloorModel
 from factory_sim.floor import Floor
 from factory_sim.parts import PartType
 from factory_sim.results import EventLog, RunResult
@@ -46,15 +46,15 @@ class ShiftResult(RunResult):
 
 
 def start_shift(floor: Floor, robot: AgvConfig | str | None, agvs: int, start: str, seed: int,
-                dispatch: str = "nearest", traffic: str = "windows") -> FleetRun:
+                dispatch: str = "nearest", traffic: str = "windows") -> FloorModel:
     """A fleet ready to work `floor` with parts arriving continuously, its clock at zero."""
     if start not in floor.starts:
         raise ShiftError(f"--start: {start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")
     agv_cfg = robot if isinstance(robot, AgvConfig) else load_agv(robot)
     types = (PartType.RAW, PartType.SEMI, PartType.PROCESSED)
-    run = FleetRun(floor, agv_cfg, agvs, start, SeededGenerator(seed), types,
-                   floor.layout.processing, dispatch=dispatch, traffic=traffic)
+    run = FloorModel(floor, agvs, agv_cfg, start, seed=seed, part_types=types,
+                     dispatch=dispatch, traffic=traffic)
     run.plant.run_continuously(floor.layout.supply or SupplyConfig())
     for place in floor.places_of_kind("incoming"):
         run.plant.add_part(types[int(run.rng.integers(3))], place.name)

@@ -122,7 +122,7 @@ def test_reservations_never_delay_a_lone_agv(field, kit_agv, trips):
     route it asks for, on arrival or after a pause, is granted at once."""
     places = sorted(field.places)
     router = router_for(field, kit_agv)
-    traffic = WindowTraffic(simpy.Environment(), field, router, kit_agv, "start_sw")
+    traffic = WindowTraffic(simpy.Environment(), field, router, kit_agv, {0: "start_sw"})
     at, now = places[0], 0.0
     for k, pause_s in trips:
         dest = places[k % len(places)]

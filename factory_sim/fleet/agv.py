@@ -10,7 +10,7 @@ from factory_sim.plant import Part
 from factory_sim.routing import Route
 
 if TYPE_CHECKING:
-    from factory_sim.fleet.operation import FleetRun
+    from factory_sim.fleet.model import FloorModel
 
 
 class Agv:
@@ -20,7 +20,7 @@ class Agv:
     next route cannot leave in time, or if it has nothing more to do there.
     """
 
-    def __init__(self, ident: int, run: FleetRun, start_node: str):
+    def __init__(self, ident: int, run: FloorModel, start_node: str):
         self.id = ident
         self.run_ = run
         self.start_node = start_node

@@ -85,8 +85,9 @@ class WindowTraffic:
     its AGV may stay."""
 
     def __init__(self, env: simpy.Environment, floor: Floor, router: Router, agv: AgvConfig,
-                 home: str, headway_s: float = 0.5):
-        self.env, self.router, self.home, self.headway_s = env, router, home, headway_s
+                 homes: dict[int, str], headway_s: float = 0.5):
+        """`homes`: each AGV's start area entry node, where it leaves the field."""
+        self.env, self.router, self.homes, self.headway_s = env, router, homes, headway_s
         self.conflicts = conflicts(floor, agv)
         self.refuges = frozenset(refuges(floor, agv))
         #: the longest an AGV stands at a dock: read, magnet, back off and turn about
@@ -99,15 +100,15 @@ class WindowTraffic:
 
     def request(self, agv: int, route: Route, now: float, entering: bool = False,
                 may_wait: bool = False) -> Grant | None:
-        dest, standing = route.nodes[-1], not entering
+        dest, standing, home = route.nodes[-1], not entering, self.homes[agv]
         windows = route_windows(route)
-        if dest == self.home:
+        if dest == home:
             plans = [(None, windows)]
         elif dest in self.refuges:
             windows[-1] = (dest, route.arrive_s[-1], INF)
             plans = [(None, windows)]
         else:
-            plans = self._with_escapes(windows, route)
+            plans = self._with_escapes(windows, route, home)
         best = (None, None, None)
         retry = INF
         for escape, plan in plans:
@@ -133,12 +134,12 @@ class WindowTraffic:
         escape_s = INF if escape is None else start + route.arrive_s[-1] + self.dwell_s
         return Grant(start, escape, escape_s)
 
-    def _with_escapes(self, windows, route: Route):
+    def _with_escapes(self, windows, route: Route, home: str):
         """The route's windows with the dwell at its dock and each escape from there: leaving
         the field first, then the nearest refuges."""
         dest, arrive = route.nodes[-1], route.arrive_s[-1]
         dwell = (dest, arrive, arrive + self.dwell_s)
-        way_out = self.router.route(dest, self.home)
+        way_out = self.router.route(dest, home)
         yield way_out, [*windows[:-1], dwell, *route_windows(way_out, arrive + self.dwell_s)]
         times = self.router.times_from(dest)
         for refuge in sorted(self.refuges, key=lambda r: (times[r], r))[:ESCAPES_TRIED]:

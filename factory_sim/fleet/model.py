@@ -1,0 +1,241 @@
+"""The floor-level model: the clock, the plant, the router, the traffic manager and a fleet.
+
+One public, steppable simulation (`FloorModel`): a competition round and a factory shift are
+thin layers over it that add parts, a supply and scoring. Its clock may be a caller's, so that
+other levels run on the same one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from operator import itemgetter
+
+import numpy as np
+import simpy
+
+from factory_sim.audit import body_overlaps, part_violations
+from factory_sim.config.layout import DelayConfig
+from factory_sim.config.robot import AgvConfig
+from factory_sim.fleet.agv import Agv
+from factory_sim.fleet.dispatch import DISPATCH_POLICIES, Job, open_jobs
+from factory_sim.fleet.traffic import TRAFFIC_POLICIES
+from factory_sim.floor import Floor
+from factory_sim.parts import PartType
+from factory_sim.plant import Part, Plant
+from factory_sim.results import EventLog, RunResult
+from factory_sim.routing import Router, router_for
+
+_NOWHERE: frozenset[str] = frozenset()   # what the others occupy when there are no others
+
+
+class SeededGenerator:
+    """A run's `numpy.random.Generator`, made from its seed when the run first draws a number.
+
+    Making one takes about as long as simulating a tenth of a competition round, and a round
+    with its boxes given and fixed machine delays draws nothing. The numbers drawn are those of
+    `numpy.random.default_rng(seed)`.
+    """
+
+    def __init__(self, seed: int):
+        self._seed = seed
+        self._rng: np.random.Generator | None = None
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):   # not the generator's (and missing while being unpickled)
+            raise AttributeError(name)
+        if self._rng is None:
+            self._rng = np.random.default_rng(self._seed)
+        return getattr(self._rng, name)
+
+
+@dataclass(frozen=True)
+class AgvSpec:
+    """One vehicle of a fleet: its robot and the start area it enters and leaves by."""
+
+    robot: AgvConfig
+    start: str = "sw"
+
+
+@dataclass(frozen=True)
+class FloorResult(RunResult):
+    """Where a floor-level run stands: its clock, deliveries, each AGV's work, and the audit."""
+
+    time_s: float
+    delivered: int
+    distance_m: tuple[float, ...]
+    busy_s: tuple[float, ...]
+    wait_s: tuple[float, ...]
+    collisions: int
+    blocked: int
+    part_errors: tuple[str, ...]
+
+
+ALL_TYPES = (PartType.RAW, PartType.SEMI, PartType.PROCESSED)
+
+
+class FloorModel:
+    """A fleet of AGVs working one floor on one simpy clock.
+
+    `fleet` is a number of AGVs of `robot` entering by `start`, or a list of `AgvSpec` (one
+    robot type for now: the traffic manager's conflicts are worked out per type). `dispatch`
+    is a policy's name, its class, or an object with `pick_job` and `pick_destination`;
+    `traffic` a name or a class. Randomness comes from `seed` or from a caller's `rng`, never
+    both. Step it (`step`, `run`), watch it (`every`, `DataCollector`), read it (`result`).
+    """
+
+    def __init__(self, floor: Floor, fleet: int | Sequence[AgvSpec] = 1,
+                 robot: AgvConfig | None = None, start: str = "sw", *,
+                 dispatch="nearest", traffic="windows", seed: int | None = None,
+                 rng: np.random.Generator | None = None, env: simpy.Environment | None = None,
+                 part_types: tuple[PartType, ...] = ALL_TYPES, delay: DelayConfig | None = None,
+                 headway_s: float = 0.5, router: Router | None = None):
+        if seed is not None and rng is not None:
+            raise ValueError("give a seed or an rng, not both")
+        specs = _specs(fleet, robot, start)
+        agv = specs[0].robot
+        if any(s.robot != agv for s in specs):
+            raise ValueError("a fleet has one robot type for now (its traffic conflicts are "
+                             "worked out per type)")
+        for s in specs:
+            if s.start not in floor.starts:
+                raise ValueError(f"start {s.start!r} is not a start area of this floor "
+                                 f"(use {' or '.join(floor.starts)})")
+        self.env = env or simpy.Environment()   # a caller's clock lets other levels share it
+        self.floor, self.agv = floor, agv
+        self.rng = rng if rng is not None else SeededGenerator(0 if seed is None else seed)
+        self.log: list[tuple] = []   # records as `results.RECORD_FIELDS` lays them out
+        self.plant = Plant(self.env, floor, self.rng, self.log,
+                           delay or floor.layout.processing, part_types)
+        self.router = router or router_for(floor, agv)
+        homes = {i: floor.starts[s.start].node for i, s in enumerate(specs)}
+        # a lone AGV meets nobody: every policy grants its routes at once, so book nothing
+        policy = TRAFFIC_POLICIES["none" if len(specs) == 1 else traffic] \
+            if isinstance(traffic, str) else traffic
+        self.traffic = policy(self.env, floor, self.router, agv, homes, headway_s)
+        self.dispatcher = _dispatcher(dispatch, self.router)
+        self.blocked: set[int] = set()   # AGVs whose route cannot be booked at any time yet
+        self.agvs = [Agv(i, self, homes[i]) for i in range(len(specs))]
+        for vehicle in self.agvs:
+            self.env.process(vehicle.process())
+
+    def step(self) -> None:
+        """Process the clock's next event."""
+        self.env.step()
+
+    def run(self, until: float | simpy.Event | None = None) -> None:
+        """Run the clock until a time or an event (or until nothing is left to do)."""
+        self.env.run(until=until)
+
+    def every(self, period_s: float, observe: Callable[[FloorModel], object]) -> None:
+        """Call `observe(model)` now and every `period_s` of simulated time, while it runs."""
+        if not 0 < period_s < math.inf:
+            raise ValueError(f"an observing period must be > 0 s and finite, got {period_s}")
+
+        def watch():
+            while True:
+                observe(self)
+                yield self.env.timeout(period_s)
+
+        self.env.process(watch())
+
+    def result(self) -> FloorResult:
+        """The run as its clock stands: checked by the audit, not by what the model believes."""
+        log = sorted(self.log, key=itemgetter(0))
+        now = self.env.now
+        return FloorResult(
+            time_s=now, delivered=self.plant.in_outgoing,
+            distance_m=tuple(a.distance_m for a in self.agvs),
+            busy_s=tuple(a.busy_s for a in self.agvs),
+            wait_s=tuple(a.wait_s for a in self.agvs),
+            collisions=body_overlaps(log, self.floor, self.agv, now),
+            blocked=len(self.blocked), part_errors=tuple(part_violations(log)),
+            event_log=EventLog(log))
+
+    def assign(self, agv: Agv) -> Job | None:
+        """Give an idle AGV its next job, claiming its source (and destination, if known)."""
+        occupied = ({a.node for a in self.agvs if a is not agv and a.node is not None}
+                    if len(self.agvs) > 1 else _NOWHERE)
+        jobs = open_jobs(self.plant, occupied)
+        if not jobs:
+            return None
+        at = agv.node or agv.start_node
+        source, dests = jobs[self.dispatcher.pick_job(at, jobs) if len(jobs) > 1 else 0]
+        self.plant.claims[source] = agv.id
+        dest = None
+        if dests:
+            dest = self._destination(source, dests)
+            self._book(agv, self.plant.contents[source], dest)
+        return Job(source, dest)
+
+    def book_destination(self, agv: Agv, at: str, part: Part) -> str | None:
+        """Once a part's type is read: book where it goes, or None if nowhere is free."""
+        dests = self.plant.free_destinations(part.type)
+        if not dests:
+            return None
+        dest = self._destination(at, dests)
+        self._book(agv, part, dest)
+        return dest
+
+    def _destination(self, at: str, dests: list[str]) -> str:
+        """The dispatcher's choice among free destinations; the only one needs no choosing."""
+        return self.dispatcher.pick_destination(at, dests) if len(dests) > 1 else dests[0]
+
+    def release(self, place: str) -> None:
+        self.plant.claims.pop(place, None)
+
+    def _book(self, agv: Agv, part: Part, dest: str) -> None:
+        self.plant.book(part, dest)
+        self.plant.claims[dest] = agv.id
+
+    def run_until(self, done: simpy.Event, limit_s: float) -> bool:
+        """Run the clock until `done` fires or `limit_s`; False if the run stalled.
+
+        A stall (work remains, yet nothing at all is scheduled) is the deadlock a fleet must
+        never reach; the caller reports it.
+        """
+        limit = self.env.timeout(limit_s)
+        limit.callbacks.append(lambda _: None if done.triggered else done.succeed())
+        self.env.run(until=done)
+        return limit.processed is False or self.env.peek() != math.inf
+
+
+class DataCollector:
+    """KPIs sampled while a model runs, one row per sample (as Mesa's DataCollector):
+    `DataCollector(model, {"delivered": lambda m: m.plant.in_outgoing}, every_s=60).rows`."""
+
+    def __init__(self, model: FloorModel, reporters: dict[str, Callable[[FloorModel], object]],
+                 every_s: float):
+        self.rows: list[dict] = []
+        self.reporters = dict(reporters)
+        model.every(every_s, self._sample)
+
+    def _sample(self, model: FloorModel) -> None:
+        self.rows.append({"t": model.env.now,
+                          **{name: fn(model) for name, fn in self.reporters.items()}})
+
+    def column(self, name: str) -> list:
+        return [row[name] for row in self.rows]
+
+
+def _specs(fleet, robot: AgvConfig | None, start: str) -> list[AgvSpec]:
+    if isinstance(fleet, bool) or not isinstance(fleet, int | Sequence) or \
+            isinstance(fleet, str):
+        raise ValueError(f"fleet: a number of AGVs or a list of AgvSpec, got {fleet!r:.40}")
+    if isinstance(fleet, int):
+        if fleet < 1:
+            raise ValueError(f"fleet: need at least one AGV, got {fleet}")
+        if robot is None:
+            raise ValueError("fleet: a number of AGVs needs their robot")
+        return [AgvSpec(robot, start)] * fleet
+    if not fleet or not all(isinstance(s, AgvSpec) for s in fleet):
+        raise ValueError("fleet: a list of AgvSpec needs at least one, and only AgvSpec")
+    return list(fleet)
+
+
+def _dispatcher(dispatch, router: Router):
+    """A dispatch policy from its name, its class (made with the router) or an object."""
+    if isinstance(dispatch, str):
+        dispatch = DISPATCH_POLICIES[dispatch]
+    return dispatch(router) if isinstance(dispatch, type) else dispatch

@@ -1,0 +1,108 @@
+"""The floor-level model as a library user drives it: built by hand, stepped, watched."""
+
+from __future__ import annotations
+
+import pytest
+
+import factory_sim as fs
+from factory_sim.config.layout import SupplyConfig
+from factory_sim.fleet.model import AgvSpec, DataCollector, FloorModel
+from factory_sim.parts import PartType
+
+
+def shift_model(field, kit_agv, **options) -> FloorModel:
+    model = FloorModel(field, options.pop("fleet", 2), kit_agv, **options)
+    model.plant.run_continuously(field.layout.supply or SupplyConfig())
+    for place in field.places_of_kind("incoming"):
+        model.plant.add_part(PartType.PROCESSED, place.name)
+    return model
+
+
+def test_the_top_level_has_the_models_and_runs():
+    for name in ("FloorModel", "AgvSpec", "DataCollector", "Floor", "run_round", "run_shift",
+                 "run_patrol", "load_layout", "load_agv"):
+        assert hasattr(fs, name), name
+
+
+def test_stepping_event_by_event_is_running(field, kit_agv):
+    ran, stepped = shift_model(field, kit_agv, seed=3), shift_model(field, kit_agv, seed=3)
+    ran.run(until=200.0)
+    while stepped.env.peek() < 200.0:
+        stepped.step()
+    assert ran.log == stepped.log and len(ran.log) > 50
+
+
+def test_a_collector_samples_without_changing_the_run(field, kit_agv):
+    plain, watched = shift_model(field, kit_agv, seed=1), shift_model(field, kit_agv, seed=1)
+    collector = DataCollector(watched, {"delivered": lambda m: m.plant.in_outgoing,
+                                        "busy": lambda m: sum(not a.idle for a in m.agvs)},
+                              every_s=30.0)
+    plain.run(until=600.0)
+    watched.run(until=600.0)
+    assert plain.log == watched.log
+    assert [row["t"] for row in collector.rows] == [30.0 * k for k in range(20)]
+    delivered = collector.column("delivered")
+    assert delivered == sorted(delivered) and delivered[-1] > 0
+    result = watched.result()
+    assert result.collisions == 0 and not result.part_errors and result.blocked == 0
+
+
+def test_seed_or_rng_but_not_both(field, kit_agv):
+    import numpy as np
+
+    with pytest.raises(ValueError, match="not both"):
+        FloorModel(field, 1, kit_agv, seed=1, rng=np.random.default_rng(1))
+    same = [shift_model(field, kit_agv, rng=np.random.default_rng(5)) for _ in range(2)]
+    for model in same:
+        model.run(until=300.0)
+    assert same[0].log == same[1].log
+
+
+def test_a_dispatch_policy_object_of_ones_own(field, kit_agv):
+    class LastFirst:
+        """Takes the last job offered and the last free destination."""
+
+        def __init__(self):
+            self.asked = 0
+
+        def pick_job(self, at, jobs):
+            self.asked += 1
+            return len(jobs) - 1
+
+        def pick_destination(self, at, dests):
+            return dests[-1]
+
+    policy = LastFirst()
+    r = fs.run_round(3, "RGBB", 2, floor=field, dispatch=policy)
+    assert r.finished and r.collisions == 0 and policy.asked > 0
+    assert r.event_log != fs.run_round(3, "RGBB", 2, floor=field).event_log
+
+
+def test_a_fleet_may_enter_by_both_start_areas(field, kit_agv):
+    model = FloorModel(field, [AgvSpec(kit_agv, "sw"), AgvSpec(kit_agv, "ne")])
+    for place in field.places_of_kind("incoming"):
+        model.plant.add_part(PartType.PROCESSED, place.name)
+    done = model.plant.when_delivered(4)
+    model.run(until=done)
+    entered = {r[3] for r in model.log if r[1] == "enter"}
+    assert entered == {"start_sw", "start_ne"}
+    result = model.result()
+    assert result.delivered == 4 and result.collisions == 0 and not result.part_errors
+
+
+@pytest.mark.parametrize("fleet, robot, message", [
+    (0, "kit", "at least one"), ("2", "kit", "number of AGVs"), (2, None, "needs their robot"),
+    ([], None, "at least one")])
+def test_a_fleet_that_cannot_be_is_refused(field, kit_agv, fleet, robot, message):
+    with pytest.raises(ValueError, match=message):
+        FloorModel(field, fleet, kit_agv if robot == "kit" else None)
+
+
+def test_one_robot_type_and_known_start_areas(field, kit_agv):
+    import dataclasses
+
+    other = dataclasses.replace(kit_agv, line_speed_mps=0.1)
+    with pytest.raises(ValueError, match="one robot type"):
+        FloorModel(field, [AgvSpec(kit_agv), AgvSpec(other)])
+    with pytest.raises(ValueError, match="not a start area"):
+        FloorModel(field, [AgvSpec(kit_agv, "north")])
