@@ -13,8 +13,8 @@ from importlib import import_module
 _HOMES = {
     "AgvSpec": "factory_sim.fleet.model", "DataCollector": "factory_sim.fleet.model",
     "FloorModel": "factory_sim.fleet.model", "FloorResult": "factory_sim.fleet.model",
-    "Floor": "factory_sim.floor", "PartType": "factory_sim.parts",
-    "RoundResult": "factory_sim.competition",
+    "FactorySimError": "factory_sim.errors", "Floor": "factory_sim.floor",
+    "PartType": "factory_sim.parts", "RoundResult": "factory_sim.competition",
     "run_round": "factory_sim.competition", "ShiftResult": "factory_sim.shift",
     "run_shift": "factory_sim.shift", "run_patrol": "factory_sim.missions.patrol",
     "load_agv": "factory_sim.config.shipped", "load_amr": "factory_sim.config.shipped",

@@ -14,6 +14,7 @@ from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import DelayConfig, LayoutConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.shipped import load_agv, load_layout
+from factory_sim.errors import FactorySimError
 from factory_sim.fleet.model import FloorModel, SeededGenerator
 from factory_sim.floor import Floor
 from factory_sim.parts import PLACEMENTS_TO_FINISH, PartType, boxes_text, parse_boxes
@@ -33,7 +34,7 @@ THESIS_BEST_S = {1: 120.57, 2: 228.80, 3: 178.00}
 ROUTE_SOURCES = ("router", "tables")
 
 
-class RoundError(ValueError):
+class RoundError(FactorySimError, ValueError):
     """A round asked for with options the rules do not allow."""
 
 

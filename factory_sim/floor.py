@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import networkx as nx
 
 from factory_sim.config.layout import LayoutConfig, MachineConfig
+from factory_sim.errors import FactorySimError
 from factory_sim.geometry import (
     HEADINGS_DEG,
     Point,
@@ -24,7 +25,7 @@ from factory_sim.geometry import (
 )
 
 
-class FloorError(ValueError):
+class FloorError(FactorySimError, ValueError):
     """A layout that cannot be turned into a usable floor graph."""
 
 

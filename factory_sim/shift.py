@@ -13,6 +13,7 @@ from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import SupplyConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.shipped import load_agv, load_layout
+from factory_sim.errors import FactorySimError
 from factory_sim.fleet.model import FloorModel
 from factory_sim.floor import Floor
 from factory_sim.parts import PartType
@@ -22,7 +23,7 @@ DEFAULT_LAYOUT = "factory_grid.yaml"
 DEFAULT_AGV = "factory_agv.yaml"
 
 
-class ShiftError(ValueError):
+class ShiftError(FactorySimError, ValueError):
     """A shift asked for with options that cannot run."""
 
 

@@ -172,3 +172,33 @@ def test_agvs_wait_at_refuges_and_leave_them_safely(field):
             assert not r.part_errors
             visits += sum(e["kind"] == "move" and e["to"].startswith("park") for e in r.event_log)
     assert visits > 0
+
+
+@pytest.mark.parametrize("seed, start, dispatch, delay", [
+    (2547518059, "ne", "nearest", ("uniform", 4.678803936141741, 5.294789385115669)),
+    (3089108707, "ne", "in-order", ("exponential", 2.5030494300967163, 0.0))])
+def test_a_part_ready_while_its_agv_drives_away_is_still_fetched(field, seed, start, dispatch,
+                                                                 delay):
+    """A machine finishes while both AGVs drive their escapes off the field: the plant's
+    change must not be missed, or the round stalls with a part left in a machine."""
+    from factory_sim.config.layout import DelayConfig
+
+    kind, a, b = delay
+    cfg = DelayConfig(kind, s=a) if kind == "exponential" else DelayConfig(kind, low_s=a,
+                                                                           high_s=b)
+    r = run_round(3, None, 2, start, "2019", seed, dispatch=dispatch, delay=cfg, floor=field)
+    assert r.finished and r.collisions == 0 and r.deadlocks == 0
+
+
+def test_rounds_with_machine_delays_all_finish(field):
+    from factory_sim.config.layout import DelayConfig
+
+    rng = np.random.default_rng(7)
+    for k in range(300):
+        lo = float(rng.uniform(0, 5))
+        delay = (DelayConfig("exponential", s=float(rng.uniform(0, 8))) if k % 2 else
+                 DelayConfig("uniform", low_s=lo, high_s=lo + float(rng.uniform(0, 10))))
+        r = run_round(3, None, int(rng.integers(2, 4)), ("sw", "ne")[k % 3 == 0], "2019",
+                      int(rng.integers(2**32)), dispatch=("nearest", "in-order")[k % 4 < 2],
+                      delay=delay, floor=field)
+        assert r.finished and r.collisions == 0 and r.deadlocks == 0 and not r.part_errors, k

@@ -106,3 +106,20 @@ def test_one_robot_type_and_known_start_areas(field, kit_agv):
         FloorModel(field, [AgvSpec(kit_agv), AgvSpec(other)])
     with pytest.raises(ValueError, match="not a start area"):
         FloorModel(field, [AgvSpec(kit_agv, "north")])
+
+
+def test_every_error_of_the_library_is_one_kind():
+    from factory_sim.competition import RoundError
+    from factory_sim.config import ConfigError
+    from factory_sim.fleet.model import FleetError
+    from factory_sim.floor import FloorError
+    from factory_sim.missions.navigate import NavigationError
+    from factory_sim.shift import ShiftError
+    from factory_sim.study.execute import StudyError
+    from factory_sim.study.store import StoreError
+
+    for error in (ConfigError, FloorError, RoundError, ShiftError, NavigationError, FleetError,
+                  StudyError, StoreError):
+        assert issubclass(error, fs.FactorySimError) and issubclass(error, ValueError), error
+    with pytest.raises(fs.FactorySimError):
+        fs.run_round(round=4)

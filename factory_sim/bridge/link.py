@@ -10,13 +10,15 @@ import ipaddress
 import selectors
 import socket
 
+from factory_sim.errors import FactorySimError
+
 from .protocol import MAX_DATAGRAM
 
 #: datagrams read per `receive` at most, so a flood cannot hold off the control step
 MAX_BATCH = 256
 
 
-class BridgeError(ValueError):
+class BridgeError(FactorySimError, ValueError):
     """An address or socket the bridge cannot use, said in one line."""
 
 

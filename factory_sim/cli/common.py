@@ -11,13 +11,14 @@ from pathlib import Path
 from factory_sim.config.build import bound_problem
 from factory_sim.config.layout import COORD
 from factory_sim.config.scenario import grid_problem
+from factory_sim.errors import FactorySimError
 from factory_sim.files import write_atomic
 from factory_sim.limits import MAX_AGVS, MAX_CONTROL_STEPS, MAX_HOURS, MAX_SEED
 
 __all__ = ["MAX_AGVS", "MAX_HOURS", "write_atomic"]   # shared with the commands from here
 
 
-class UsageError(ValueError):
+class UsageError(FactorySimError, ValueError):
     """A command line that cannot be run."""
 
 

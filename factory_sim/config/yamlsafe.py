@@ -21,6 +21,7 @@ from yaml.constructor import SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from yaml.resolver import Resolver
 
+from factory_sim.errors import FactorySimError
 from factory_sim.limits import MAX_YAML_NODES
 
 try:   # libyaml parses ~6x faster; composing stays in Python, where the budgets are counted
@@ -49,7 +50,7 @@ _ALLOWED_TAGS = {
 }
 
 
-class ConfigError(ValueError):
+class ConfigError(FactorySimError, ValueError):
     """A configuration problem, rendered as one line: ``FILE:LINE: field: what is wrong``.
 
     `file` is ``"<dict>"`` when the configuration did not come from a file, `line` is None when

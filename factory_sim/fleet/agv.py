@@ -43,6 +43,7 @@ class Agv:
             if job is None:
                 if self.escape is not None:
                     yield from self._drive(self.escape, self.escape_s)
+                    continue   # the plant may have changed on the way: ask again
                 self.idle = True
                 yield run.plant.changed
                 continue

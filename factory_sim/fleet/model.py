@@ -18,6 +18,7 @@ import simpy
 from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import DelayConfig
 from factory_sim.config.robot import AgvConfig
+from factory_sim.errors import FactorySimError
 from factory_sim.fleet.agv import Agv
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES, Job, open_jobs
 from factory_sim.fleet.traffic import TRAFFIC_POLICIES
@@ -75,6 +76,10 @@ class FloorResult(RunResult):
 ALL_TYPES = (PartType.RAW, PartType.SEMI, PartType.PROCESSED)
 
 
+class FleetError(FactorySimError, ValueError):
+    """A fleet or model asked for that cannot be built."""
+
+
 class FloorModel:
     """A fleet of AGVs working one floor on one simpy clock.
 
@@ -92,15 +97,15 @@ class FloorModel:
                  part_types: tuple[PartType, ...] = ALL_TYPES, delay: DelayConfig | None = None,
                  headway_s: float = 0.5, router: Router | None = None):
         if seed is not None and rng is not None:
-            raise ValueError("give a seed or an rng, not both")
+            raise FleetError("give a seed or an rng, not both")
         specs = _specs(fleet, robot, start)
         agv = specs[0].robot
         if any(s.robot != agv for s in specs):
-            raise ValueError("a fleet has one robot type for now (its traffic conflicts are "
+            raise FleetError("a fleet has one robot type for now (its traffic conflicts are "
                              "worked out per type)")
         for s in specs:
             if s.start not in floor.starts:
-                raise ValueError(f"start {s.start!r} is not a start area of this floor "
+                raise FleetError(f"start {s.start!r} is not a start area of this floor "
                                  f"(use {' or '.join(floor.starts)})")
         self.env = env or simpy.Environment()   # a caller's clock lets other levels share it
         self.floor, self.agv = floor, agv
@@ -131,7 +136,7 @@ class FloorModel:
     def every(self, period_s: float, observe: Callable[[FloorModel], object]) -> None:
         """Call `observe(model)` now and every `period_s` of simulated time, while it runs."""
         if not 0 < period_s < math.inf:
-            raise ValueError(f"an observing period must be > 0 s and finite, got {period_s}")
+            raise FleetError(f"an observing period must be > 0 s and finite, got {period_s}")
 
         def watch():
             while True:
@@ -222,15 +227,15 @@ class DataCollector:
 def _specs(fleet, robot: AgvConfig | None, start: str) -> list[AgvSpec]:
     if isinstance(fleet, bool) or not isinstance(fleet, int | Sequence) or \
             isinstance(fleet, str):
-        raise ValueError(f"fleet: a number of AGVs or a list of AgvSpec, got {fleet!r:.40}")
+        raise FleetError(f"fleet: a number of AGVs or a list of AgvSpec, got {fleet!r:.40}")
     if isinstance(fleet, int):
         if fleet < 1:
-            raise ValueError(f"fleet: need at least one AGV, got {fleet}")
+            raise FleetError(f"fleet: need at least one AGV, got {fleet}")
         if robot is None:
-            raise ValueError("fleet: a number of AGVs needs their robot")
+            raise FleetError("fleet: a number of AGVs needs their robot")
         return [AgvSpec(robot, start)] * fleet
     if not fleet or not all(isinstance(s, AgvSpec) for s in fleet):
-        raise ValueError("fleet: a list of AgvSpec needs at least one, and only AgvSpec")
+        raise FleetError("fleet: a list of AgvSpec needs at least one, and only AgvSpec")
     return list(fleet)
 
 

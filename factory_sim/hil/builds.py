@@ -6,11 +6,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+from factory_sim.errors import FactorySimError
+
 FIRMWARE_DIR = Path(__file__).resolve().parents[2] / "firmware"
 KINDS = ("host", "avr")
 
 
-class FirmwareMissing(FileNotFoundError):
+class FirmwareMissing(FactorySimError, FileNotFoundError):
     """A firmware build that has not been made; the message says how to make it."""
 
 

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from factory_sim.errors import FactorySimError
 from factory_sim.limits import HIL_MAX_RESENDS, HIL_MAX_TIMEOUTS
 
 from .frames import (
@@ -37,7 +38,7 @@ REPLY_TIMEOUT_S = 2.0   # one wait for a reply: a step on the AVR in simavr take
 RESEND_AFTER_S = 0.1    # no reply this long after the inputs: they, or its end, were lost
 
 
-class LinkClosed(RuntimeError):
+class LinkClosed(FactorySimError, RuntimeError):
     """The firmware's end of the link went away."""
 
 

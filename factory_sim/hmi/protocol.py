@@ -12,6 +12,8 @@ import json
 import math
 from dataclasses import dataclass
 
+from factory_sim.errors import FactorySimError
+
 #: the version of the message format; `hello` announces it, a client may state it as `v`
 VERSION = 1
 #: the largest message accepted, in bytes (the longest legitimate one is under 200)
@@ -22,7 +24,7 @@ SPEED_RANGE = (0.1, 20.0)
 MAX_COORD_M = 1e4
 
 
-class ProtocolError(ValueError):
+class ProtocolError(FactorySimError, ValueError):
     """A message the server refuses; the text says why."""
 
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.scenario import ScenarioConfig
+from factory_sim.errors import FactorySimError
 from factory_sim.planning import PlanResult, plan, sample_path, smooth_path
 from factory_sim.robot import DriveResult, drive_points
 from factory_sim.world import GridFrame, scenario_grid
@@ -24,7 +25,7 @@ ROUTE_SPACING_M = 0.20
 GOAL_REACHED_M = 0.10   # the goal criterion of §6.3
 
 
-class NavigationError(ValueError):
+class NavigationError(FactorySimError, ValueError):
     """A trip that cannot be planned as asked (a start or goal off the floor or in an obstacle)."""
 
 

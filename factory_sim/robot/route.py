@@ -18,6 +18,7 @@ from typing import Literal
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from factory_sim.errors import FactorySimError
 from factory_sim.limits import MAX_ROUTE_SAMPLES
 
 _ALPHA = 0.5
@@ -25,7 +26,7 @@ _DENSE_PER_SPACING = 20
 _CHUNK = 1024
 
 
-class RouteTooLong(ValueError):
+class RouteTooLong(FactorySimError, ValueError):
     """A route whose dense evaluation would need more than MAX_ROUTE_SAMPLES points."""
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from factory_sim.errors import FactorySimError
 from factory_sim.floor import Floor
 from factory_sim.geometry import direction_deg
 
@@ -23,7 +24,7 @@ SENSOR_AHEAD_M = 0.070    # the kit's line sensor ahead of the axle [SimTwo mode
 SNAP_M = DISTANCE_UNIT_MM / 2000   # a distance move ends on a node within half its unit
 
 
-class WalkError(ValueError):
+class WalkError(FactorySimError, ValueError):
     """A table that the floor graph cannot carry out."""
 
 

@@ -19,6 +19,8 @@ from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 
+from factory_sim.errors import FactorySimError
+
 from .runs import execute
 from .spec import Run, Study
 from .store import ResultStore
@@ -30,7 +32,7 @@ NETWORK_SCHEMES = ("tcp", "tls", "ws", "wss")
 IN_FLIGHT_PER_WORKER = 4
 
 
-class StudyError(ValueError):
+class StudyError(FactorySimError, ValueError):
     """A study that cannot be run as asked (a missing extra, an unreachable cluster)."""
 
 

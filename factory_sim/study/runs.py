@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from factory_sim.config.shipped import load_amr, load_layout, load_scenario, shipped_path
+from factory_sim.errors import FactorySimError
 from factory_sim.floor import Floor
 from factory_sim.search.harness import is_success
 
@@ -41,7 +42,7 @@ def execute(kind: str, inputs: dict[str, Any], seed: int) -> Outcome:
     return "ok", metrics, time.perf_counter() - start
 
 
-class RunInputError(ValueError):
+class RunInputError(FactorySimError, ValueError):
     """A run's file is not on this worker as the study has it."""
 
 

@@ -21,6 +21,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from factory_sim.errors import FactorySimError
+
 from .spec import Study, repeat_seed
 from .store_check import DamagedStore, check_store
 
@@ -53,7 +55,7 @@ def _release_in_child() -> None:
 os.register_at_fork(after_in_child=_release_in_child)
 
 
-class StoreError(ValueError):
+class StoreError(FactorySimError, ValueError):
     """A result folder that cannot be used: not a store, another study's, or busy."""
 
 

@@ -14,6 +14,8 @@ import json
 import sqlite3
 from pathlib import Path
 
+from factory_sim.errors import FactorySimError
+
 from .params import PARAMS
 
 SQLITE_MAGIC = b"SQLite format 3\0"
@@ -29,7 +31,7 @@ METRIC_TYPES = (int, float, str, type(None))
 OPTIONAL_META = {"description": str, "source": str, "seed": int, "sampled": list, "routes": dict}
 
 
-class DamagedStore(ValueError):
+class DamagedStore(FactorySimError, ValueError):
     """What is wrong with a store, in words; the caller names the file."""
 
 
