@@ -40,8 +40,8 @@ def run_one(index: int, base_seed: int, planner: str, search: str) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", type=int, default=100)
-    ap.add_argument("--planner", default="rrtstar", choices=sorted(PLANNERS))
-    ap.add_argument("--search", nargs="+", default=["thesis"], choices=sorted(STRATEGIES))
+    ap.add_argument("--planner", default="rrtstar", choices=PLANNERS.names())
+    ap.add_argument("--search", nargs="+", default=["thesis"], choices=STRATEGIES.names())
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--seed", type=int, default=2024)
     args = ap.parse_args(argv)

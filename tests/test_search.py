@@ -41,7 +41,7 @@ def rate(results: list) -> float:
 def test_registry_names_both_strategies_and_suggests_on_a_typo():
     """Strategies are chosen by name; a misspelt name fails with the closest match."""
     assert {"thesis", "gradient", "plume_fit"} <= set(STRATEGIES)
-    with pytest.raises(ValueError, match="Did you mean 'gradient'"):
+    with pytest.raises(ValueError, match="did you mean 'gradient'"):
         make_strategy("gradeint", np.random.default_rng(0))
 
 

@@ -59,7 +59,7 @@ def stored(folder: Path) -> dict[str, tuple[str, str | None]]:
 
 @pytest.mark.parametrize("text, where, problem", [
     ("kind: shift\ngrd: {agvs: [1]}\n", ":2: unknown key 'grd'", "did you mean 'grid'"),
-    ("kind: shfit\n", ":1: kind", "not a kind of run"),
+    ("kind: shfit\n", ":1: kind", "unknown kind of run 'shfit' (did you mean 'shift'?"),
     ("kind: shift\nfixed: {agv: 3}\n", ":2: fixed.agv", "did you mean 'agvs'"),
     ("kind: shift\ngrid:\n  agvs:\n    - 1\n    - two\n", ":5: grid.agvs[1]",
      "expected an integer"),
@@ -69,7 +69,7 @@ def stored(folder: Path) -> dict[str, tuple[str, str | None]]:
      "already set in fixed"),
     ("kind: shift\ngrid:\n  agvs: {from: 5, to: 1}\n", ":3: grid.agvs", "from <= to"),
     ("kind: shift\ngrid:\n  dispatch: [nearest, fastest]\n", ":3: grid.dispatch",
-     "unknown policy 'fastest'"),
+     "unknown dispatch policy 'fastest'"),
     ("kind: round\nfixed:\n  round: 1\n  boxes: RGBB\n", ":4: fixed.boxes", ""),
     ("kind: patrol\nsamples: {leak: free_floor}\n", ":2: samples.count", "missing"),
     ("kind: patrol\nsamples: {count: 2, threshold: {normal: [1, 2]}}\n", ":2: samples.threshold",

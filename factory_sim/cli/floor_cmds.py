@@ -86,9 +86,9 @@ def add_parsers(sub) -> None:
 def _fleet_options(parser, default_agvs: int, plot_help: str) -> None:
     parser.add_argument("--agvs", type=bounded_int(1, MAX_AGVS), default=default_agvs,
                         help=f"number of AGVs (default {default_agvs})")
-    parser.add_argument("--dispatch", default="nearest", choices=sorted(DISPATCH_POLICIES),
+    parser.add_argument("--dispatch", default="nearest", choices=DISPATCH_POLICIES.names(),
                         help="which job an idle AGV takes (default nearest)")
-    parser.add_argument("--traffic", default="windows", choices=sorted(TRAFFIC_POLICIES),
+    parser.add_argument("--traffic", default="windows", choices=TRAFFIC_POLICIES.names(),
                         help="windows: time-windowed reservations (default); none: no traffic "
                         "management")
     parser.add_argument("--events", metavar="FILE.jsonl",

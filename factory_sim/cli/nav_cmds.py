@@ -39,7 +39,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--robot", help="AMR YAML (default: thesis_amr.yaml)")
     p.add_argument("--start", help="X,Y in metres (default: the scenario's)")
     p.add_argument("--goal", help="X,Y in metres (default: the scenario's)")
-    p.add_argument("--planner", default="astar", choices=sorted(PLANNERS))
+    p.add_argument("--planner", default="astar", choices=PLANNERS.names())
     p.add_argument("--weight", help="heuristic weight (astar, wastar), 1 to 1e6")
     p.add_argument("--smooth", action="store_true", help="shortcut the path before driving it")
     p.add_argument("--odometry-feedback", action="store_true",

@@ -45,9 +45,9 @@ def add_parsers(sub) -> None:
                    help="when the leak starts, in seconds (default: the scenario's)")
     p.add_argument("--threshold", metavar="Z",
                    help="detection threshold on the 0-100 scale (default: the scenario's)")
-    p.add_argument("--planner", default="wastar", choices=sorted(PLANNERS))
+    p.add_argument("--planner", default="wastar", choices=PLANNERS.names())
     p.add_argument("--search", default="thesis", metavar="NAME|all",
-                   help=f"search strategy: {', '.join(sorted(STRATEGIES))} or all "
+                   help=f"search strategy: {', '.join(STRATEGIES.names())} or all "
                    "(default: thesis)")
     p.add_argument("--max-time", metavar="S", default="600",
                    help="simulated time cap in seconds (default 600)")
@@ -70,7 +70,7 @@ def cmd_patrol(args) -> int:
     max_time = number(args.max_time, MAX_TIME, "--max-time")
     if args.search != "all" and args.search not in STRATEGIES:
         raise UsageError(f"--search: unknown strategy {args.search!r}; choose from "
-                         f"{', '.join(sorted(STRATEGIES))} or all")
+                         f"{', '.join(STRATEGIES.names())} or all")
     scenario, source = load_scenario(args.layout or DEFAULT_PATROL)
     leak = parse_xy(args.leak, "--leak") if args.leak else None
     check_leak(scenario, scenario.leak if leak is None else leak, source)

@@ -44,8 +44,8 @@ def add_parsers(sub) -> None:
                    "operator presses Leak)")
     p.add_argument("--threshold", metavar="Z", type=float,
                    help="detection threshold on the 0-100 scale (default: the scenario's)")
-    p.add_argument("--planner", default="wastar", choices=sorted(PLANNERS))
-    p.add_argument("--search", default="thesis", choices=sorted(STRATEGIES))
+    p.add_argument("--planner", default="wastar", choices=PLANNERS.names())
+    p.add_argument("--search", default="thesis", choices=STRATEGIES.names())
     p.add_argument("--speed", metavar="F", type=float, default=1.0,
                    help="real-time factor to start at (default 1)")
     p.add_argument("--seed", type=seed, default=0, help="seed of the run's random numbers")

@@ -11,6 +11,7 @@ from collections.abc import Set as AbstractSet
 from typing import NamedTuple, Protocol
 
 from factory_sim.plant import Plant
+from factory_sim.registry import Registry
 from factory_sim.routing import Router
 
 
@@ -120,4 +121,6 @@ class InOrder:
         return dests[0]
 
 
-DISPATCH_POLICIES = {"nearest": Nearest, "in-order": InOrder}
+DISPATCH_POLICIES: Registry[type[DispatchPolicy]] = Registry("dispatch policy")
+DISPATCH_POLICIES.register("nearest", Nearest)
+DISPATCH_POLICIES.register("in-order", InOrder)

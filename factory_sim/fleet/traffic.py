@@ -28,6 +28,7 @@ import simpy
 from factory_sim.config.robot import AgvConfig
 from factory_sim.fleet.clearance import Resource, conflicts, edge_key, refuges
 from factory_sim.floor import Floor
+from factory_sim.registry import Registry
 from factory_sim.routing import Route, Router
 
 INF = math.inf
@@ -228,4 +229,6 @@ class NoTraffic:
         return Grant(now, None, INF)
 
 
-TRAFFIC_POLICIES = {"windows": WindowTraffic, "none": NoTraffic}
+TRAFFIC_POLICIES: Registry[type[TrafficPolicy]] = Registry("traffic policy")
+TRAFFIC_POLICIES.register("windows", WindowTraffic)
+TRAFFIC_POLICIES.register("none", NoTraffic)

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import difflib
 from typing import Protocol
 
 from factory_sim.planning.astar import astar, wastar
 from factory_sim.planning.result import PlanResult
 from factory_sim.planning.rrtstar import rrtstar
+from factory_sim.registry import Registry
 
 
 class Planner(Protocol):
@@ -16,14 +16,13 @@ class Planner(Protocol):
     def __call__(self, grid, start, goal, **options) -> PlanResult: ...
 
 
-PLANNERS: dict[str, Planner] = {"astar": astar, "wastar": wastar, "rrtstar": rrtstar}
+PLANNERS: Registry[Planner] = Registry("planner")
+PLANNERS.register("astar", astar)
+PLANNERS.register("wastar", wastar)
+PLANNERS.register("rrtstar", rrtstar)
 
 
-def plan(name: str, grid, start, goal, **options) -> PlanResult:
-    """Run the planner registered as `name`; an unknown name is a one-line ValueError."""
-    planner = PLANNERS.get(name)
-    if planner is None:
-        close = difflib.get_close_matches(str(name), PLANNERS, n=1)
-        hint = f" Did you mean {close[0]!r}?" if close else ""
-        raise ValueError(f"unknown planner {name!r}; known: {', '.join(sorted(PLANNERS))}.{hint}")
-    return planner(grid, start, goal, **options)
+def plan(planner: str | Planner, grid, start, goal, **options) -> PlanResult:
+    """Run `planner`, a registered planner's name or a planner itself; an unknown name is a
+    one-line ConfigError."""
+    return PLANNERS.resolve(planner)(grid, start, goal, **options)

@@ -7,11 +7,12 @@ the strategy last gave, and answers with the next target. It owns its state and 
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Callable
-from typing import Protocol, TypeVar
+from typing import Protocol
 
 import numpy as np
+
+from factory_sim.registry import Registry
 
 XY = tuple[float, float]
 
@@ -34,33 +35,17 @@ class SearchStrategy(Protocol):
 
 
 StrategyFactory = Callable[..., SearchStrategy]
-STRATEGIES: dict[str, StrategyFactory] = {}
-
-F = TypeVar("F", bound=StrategyFactory)
-
-
-def register(name: str) -> Callable[[F], F]:
-    """Class decorator: make a strategy available under `name` in `STRATEGIES`."""
-
-    def add(factory: F) -> F:
-        if name in STRATEGIES:
-            raise ValueError(f"search strategy {name!r} is already registered")
-        STRATEGIES[name] = factory
-        return factory
-
-    return add
+#: search strategies by name; a module of strategies may be reloaded (see `Registry`)
+STRATEGIES: Registry[StrategyFactory] = Registry("search strategy")
+#: class decorator: make a strategy available under a name in `STRATEGIES`
+register = STRATEGIES.register
 
 
-def make_strategy(name: str, rng: np.random.Generator, **params: float) -> SearchStrategy:
-    """The strategy registered as `name`, built with `rng` and its keyword parameters."""
-    try:
-        factory = STRATEGIES[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, STRATEGIES, n=1)
-        hint = f" Did you mean {close[0]!r}?" if close else ""
-        raise ValueError(f"unknown search strategy {name!r}; choose from "
-                         f"{', '.join(sorted(STRATEGIES))}.{hint}") from None
-    return factory(rng, **params)
+def make_strategy(strategy: str | StrategyFactory, rng: np.random.Generator,
+                  **params: float) -> SearchStrategy:
+    """The strategy `strategy` (a registered name or a factory itself), built with `rng` and
+    its keyword parameters; an unknown name is a one-line ConfigError."""
+    return STRATEGIES.resolve(strategy)(rng, **params)
 
 
 class Samples:

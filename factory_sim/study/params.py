@@ -12,8 +12,10 @@ from typing import Literal
 from factory_sim.competition import check_boxes
 from factory_sim.config.shipped import DEFAULT_AGV, DEFAULT_AMR, DEFAULT_LAYOUT
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES
+from factory_sim.fleet.traffic import TRAFFIC_POLICIES
 from factory_sim.limits import MAX_AGVS, MAX_HOURS
 from factory_sim.planning import PLANNERS
+from factory_sim.registry import Registry
 from factory_sim.search import STRATEGIES
 
 Point = tuple[float, float]
@@ -21,8 +23,11 @@ Point = tuple[float, float]
 MAX_PATROL_S = 86400.0
 #: beyond a hundred times their noise the gas sensors read nothing but noise
 MAX_NOISE_SCALE = 100.0
+#: the kinds of run a study can sweep, with their parameter schemas
+PARAMS: Registry[type] = Registry("kind of run")
 
 
+@PARAMS.register("round")
 @dataclass(frozen=True)
 class RoundParams:
     """One competition round on a Robot@Factory Lite layout."""
@@ -33,12 +38,13 @@ class RoundParams:
     start: Literal["sw", "ne"] = "sw"
     rules: Literal["2019", "2022"] = "2019"
     dispatch: str = "nearest"
-    traffic: Literal["windows", "none"] = "windows"
+    traffic: str = "windows"
     layout: str = DEFAULT_LAYOUT
     robot: str = DEFAULT_AGV
 
     def validate(self) -> None:
-        _check_dispatch(self.dispatch)
+        _check(DISPATCH_POLICIES, "dispatch", self.dispatch)
+        _check(TRAFFIC_POLICIES, "traffic", self.traffic)
         if self.boxes is not None:
             try:
                 check_boxes(self.round, self.boxes, 4)
@@ -46,6 +52,7 @@ class RoundParams:
                 raise ValueError(f"boxes: {str(err).removeprefix('--boxes: ')}") from None
 
 
+@PARAMS.register("shift")
 @dataclass(frozen=True)
 class ShiftParams:
     """A fleet working a large floor for hours."""
@@ -54,14 +61,16 @@ class ShiftParams:
     hours: float = field(default=8.0, metadata={"gt": 0, "max": MAX_HOURS})
     start: str = "sw"
     dispatch: str = "nearest"
-    traffic: Literal["windows", "none"] = "windows"
+    traffic: str = "windows"
     layout: str = "factory_grid.yaml"
     robot: str = "factory_agv.yaml"
 
     def validate(self) -> None:
-        _check_dispatch(self.dispatch)
+        _check(DISPATCH_POLICIES, "dispatch", self.dispatch)
+        _check(TRAFFIC_POLICIES, "traffic", self.traffic)
 
 
+@PARAMS.register("patrol")
 @dataclass(frozen=True)
 class PatrolParams:
     """A patrol that meets a gas leak. `route` names a route of the study's `routes:`;
@@ -79,21 +88,15 @@ class PatrolParams:
     noise_scale: float = field(default=1.0, metadata={"min": 0, "max": MAX_NOISE_SCALE})
 
     def validate(self) -> None:
-        if self.search not in STRATEGIES:
-            raise ValueError(f"search: unknown strategy {self.search!r}; choose from "
-                             f"{', '.join(sorted(STRATEGIES))}")
-        if self.planner not in PLANNERS:
-            raise ValueError(f"planner: unknown planner {self.planner!r}; choose from "
-                             f"{', '.join(sorted(PLANNERS))}")
+        _check(STRATEGIES, "search", self.search)
+        _check(PLANNERS, "planner", self.planner)
 
 
-def _check_dispatch(name: str) -> None:
-    if name not in DISPATCH_POLICIES:
-        raise ValueError(f"dispatch: unknown policy {name!r}; choose from "
-                         f"{', '.join(sorted(DISPATCH_POLICIES))}")
+def _check(registry: Registry, key: str, name: str) -> None:
+    """Refuse `name` under parameter `key` unless `registry` knows it."""
+    if problem := registry.problem(name):
+        raise ValueError(f"{key}: {problem}")
 
 
-#: the kinds of run a study can sweep, with their parameter schemas
-PARAMS = {"round": RoundParams, "shift": ShiftParams, "patrol": PatrolParams}
 #: parameters that name a file, resolved against the study file's folder or the shipped ones
 FILE_PARAMS = {"layout": "layouts", "robot": "robots"}

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import time
 import traceback
+from collections.abc import Callable
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -20,6 +21,7 @@ import numpy as np
 
 from factory_sim.config.shipped import load_amr, load_layout, load_scenario, shipped_path
 from factory_sim.floor import Floor
+from factory_sim.registry import Registry
 from factory_sim.search.harness import is_success
 
 from .params import FILE_PARAMS
@@ -27,6 +29,8 @@ from .spec import file_digest
 
 #: what `execute` returns: ("ok", metrics, wall seconds) or ("error", message, wall seconds)
 Outcome = tuple[str, Any, float]
+#: each kind of run's runner: (inputs, seed) -> metrics
+RUNNERS: Registry[Callable[[dict[str, Any], int], dict[str, Any]]] = Registry("kind of run")
 
 
 def execute(kind: str, inputs: dict[str, Any], seed: int) -> Outcome:
@@ -68,6 +72,7 @@ def _files(inputs: dict[str, Any]) -> dict[str, Any]:
             for k, v in inputs.items()}
 
 
+@RUNNERS.register("round")
 def _round(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
     from factory_sim.competition import run_round
     p = _files(inputs)
@@ -79,6 +84,7 @@ def _round(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
             "distance_m": round(sum(r.distance_m), 4), "events": len(r.event_log)}
 
 
+@RUNNERS.register("shift")
 def _shift(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
     from factory_sim.shift import run_shift
     p = _files(inputs)
@@ -92,6 +98,7 @@ def _shift(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
             "deadlocks": r.deadlocks, "part_errors": len(r.part_errors)}
 
 
+@RUNNERS.register("patrol")
 def _patrol(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
     from factory_sim.missions.patrol import load_gas_array, run_patrol
     inputs = _files(inputs)
@@ -148,6 +155,3 @@ def preflight(kind: str, inputs: dict[str, Any]) -> None:
 
 def _r(value: float | None) -> float | None:
     return None if value is None else round(float(value), 4)
-
-
-RUNNERS = {"round": _round, "shift": _shift, "patrol": _patrol}

@@ -179,9 +179,8 @@ class _Header:
     routes: dict[str, tuple[tuple[float, float], ...]] = dataclasses.field(default_factory=dict)
 
     def validate(self) -> None:
-        if self.kind not in PARAMS:
-            raise ValueError(f"kind: {self.kind!r} is not a kind of run; choose from "
-                             f"{', '.join(PARAMS)}")
+        if problem := PARAMS.problem(self.kind):
+            raise ValueError(f"kind: {problem}")
         for name, points in self.routes.items():
             if len(points) < 2:
                 raise ValueError(f"routes: route {name!r} needs at least two waypoints")

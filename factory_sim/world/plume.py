@@ -31,6 +31,7 @@ import numpy as np
 from scipy import special
 
 from ..config.gas import PlumeConfig
+from ..registry import Registry
 
 SCALE_MAX = 100.0
 
@@ -145,22 +146,17 @@ class SteadyWindPlume:
         return _scaled(self.config, log_value)
 
 
-PLUME_MODELS: dict[str, Callable[[PlumeConfig], PlumeModel]] = {
-    "thesis": ThesisPlume,
-    "thesis_time": ThesisTimePlume,
-    "point2d": PointSource2D,
-    "steady_wind": SteadyWindPlume,
-}
+PLUME_MODELS: Registry[Callable[[PlumeConfig], PlumeModel]] = Registry("plume model")
+PLUME_MODELS.register("thesis", ThesisPlume)
+PLUME_MODELS.register("thesis_time", ThesisTimePlume)
+PLUME_MODELS.register("point2d", PointSource2D)
+PLUME_MODELS.register("steady_wind", SteadyWindPlume)
 
 
 def make_plume(config: PlumeConfig) -> PlumeModel:
-    """The model `config.model` names, built from `config`."""
-    try:
-        factory = PLUME_MODELS[config.model]
-    except KeyError:
-        raise ValueError(f"unknown plume model {config.model!r}; "
-                         f"choose from {', '.join(PLUME_MODELS)}") from None
-    return factory(config)
+    """The model `config.model` names, built from `config`; an unknown name is a one-line
+    ConfigError."""
+    return PLUME_MODELS[config.model](config)
 
 
 @dataclass(frozen=True)
