@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..world.plume import SCALE_MAX, Leak, field_at
-from .base import XY, make_strategy
+from .base import XY, StrategyFactory, make_strategy
 
 SUCCESS_APPROACH_M = 0.5
 SUCCESS_ERROR_M = 1.0
@@ -47,12 +47,13 @@ class SearchOutcome:
     success: bool
 
 
-def run_search(strategy_name: str, leak: Leak, start_xy: XY,
+def run_search(strategy_name: str | StrategyFactory, leak: Leak, start_xy: XY,
                bounds: tuple[float, float, float, float], rng: np.random.Generator, *,
                time_cap_s: float = 300.0, noise_std: float = 0.5, speed_mps: float = 0.267,
                sample_period_s: float = 0.1, params: dict[str, float] | None = None,
                ) -> SearchOutcome:
-    """Run one search from `start_xy` on the floor `bounds` = (x_min, y_min, x_max, y_max).
+    """Run one search by `strategy_name` (a registered name, or a strategy factory itself) from
+    `start_xy` on the floor `bounds` = (x_min, y_min, x_max, y_max).
 
     The clock starts at the leak's start; `time_cap_s` is counted from there. `rng` seeds both the
     strategy and the sensor noise, so one seed gives one outcome.
