@@ -3,10 +3,10 @@ study kinds are each one `Registry`, so every plug-in point is looked up, report
 the same way.
 
 A name comes from YAML, the command line or Python; Python may also pass the object itself
-(`resolve`). An unknown name is a one-line `ConfigError` with the closest known name. A module
-that registers its plug-ins may be reloaded (while developing one): the reloaded object has the
-same module and qualified name as the one it replaces, so it takes its place instead of being
-refused as a second plug-in under a taken name.
+(`resolve`). An unknown name is a one-line `ConfigError` (`UnknownName`) with the closest known
+name. A module that registers its plug-ins may be reloaded (while developing one): the reloaded
+object has the same module and qualified name as the one it replaces, so it takes its place
+instead of being refused as a second plug-in under a taken name.
 """
 
 from __future__ import annotations
@@ -19,6 +19,14 @@ from factory_sim.config.yamlsafe import ConfigError
 
 T = TypeVar("T")
 P = TypeVar("P")
+
+
+class UnknownName(ConfigError):
+    """A name no plug-in has. It comes from no file, so its line is the problem alone."""
+
+    def __init__(self, message: str) -> None:
+        ValueError.__init__(self, message)
+        self.file, self.line, self.column, self.field = None, None, None, ""
 
 
 class Registry(Generic[T]):
@@ -63,7 +71,7 @@ class Registry(Generic[T]):
     def get(self, name: str) -> T:
         """The object registered as `name`; an unknown name is a ConfigError with a hint."""
         if name not in self:
-            raise ConfigError(self.problem(name))
+            raise UnknownName(self.problem(name))
         return self._objects[name]
 
     __getitem__ = get

@@ -116,8 +116,9 @@ class FloorModel:
         self.router = router or router_for(floor, agv)
         homes = {i: floor.starts[s.start].node for i, s in enumerate(specs)}
         # a lone AGV meets nobody: every policy grants its routes at once, so book nothing
-        policy = TRAFFIC_POLICIES["none" if len(specs) == 1 else traffic] \
-            if isinstance(traffic, str) else traffic
+        policy = TRAFFIC_POLICIES.resolve(traffic)   # a name is checked even for one AGV
+        if len(specs) == 1:
+            policy = TRAFFIC_POLICIES["none"]
         self.traffic = policy(self.env, floor, self.router, agv, homes, headway_s)
         self.dispatcher = _dispatcher(dispatch, self.router)
         self.blocked: set[int] = set()   # AGVs whose route cannot be booked at any time yet
@@ -241,6 +242,5 @@ def _specs(fleet, robot: AgvConfig | None, start: str) -> list[AgvSpec]:
 
 def _dispatcher(dispatch, router: Router):
     """A dispatch policy from its name, its class (made with the router) or an object."""
-    if isinstance(dispatch, str):
-        dispatch = DISPATCH_POLICIES[dispatch]
+    dispatch = DISPATCH_POLICIES.resolve(dispatch)
     return dispatch(router) if isinstance(dispatch, type) else dispatch
