@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import networkx as nx
 
+from factory_sim.config.from_graph import layout_from_graph
 from factory_sim.config.layout import LayoutConfig, MachineConfig
 from factory_sim.errors import FactorySimError
 from factory_sim.geometry import (
@@ -73,6 +74,13 @@ class Floor:
         if value is None:
             value = self._derived[key] = make()
         return value
+
+    @classmethod
+    def from_graph(cls, graph: nx.Graph, places, starts, **options) -> Floor:
+        """A floor from a networkx graph with node positions: see
+        `config.from_graph.layout_from_graph` for `places`, `starts` and the options."""
+        layout = layout_from_graph(graph, places, starts, **options)
+        return cls(layout, f"<graph {layout.name!r}>")
 
     def places_of_kind(self, kind: str) -> list[Place]:
         """Places of one kind in layout order."""
