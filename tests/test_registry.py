@@ -234,3 +234,14 @@ def test_every_choice_list_of_the_command_line_is_its_registry():
                     assert tuple(action.choices) == by_option[option].names(), (name, option)
                     seen.add(option)
     assert seen == set(by_option)
+
+
+def test_a_patrol_given_a_strategy_itself_names_it_in_its_result():
+    from factory_sim.config.shipped import load_amr, load_scenario
+    from factory_sim.missions.patrol import run_patrol
+    from factory_sim.search.gradient import GradientSearch
+
+    scenario, source = load_scenario("thesis_gas_1.yaml")
+    r = run_patrol(scenario, load_amr(), leak=(8.0, 5.0), leak_time_s=20.0, threshold=30.0,
+                   search=GradientSearch, seed=3, source=source, max_time_s=120.0)
+    assert r.strategy == "GradientSearch" and r.to_dict()["search"] == "GradientSearch"

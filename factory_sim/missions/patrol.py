@@ -261,7 +261,8 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
     dist = np.hypot(*(xy - np.array(leak_xy)).T)
     found = seeker.found
     return PatrolResult(
-        scenario=scenario.name, strategy=search, leak_xy=leak_xy, leak_time_s=leak_time,
+        scenario=scenario.name, strategy=_name_of(search), leak_xy=leak_xy,
+        leak_time_s=leak_time,
         threshold=threshold, detected=detection_time is not None,
         detection_time_s=detection_time, detection_xy=detection_xy, found=found,
         found_time_s=seeker.found_time_s if found else None,
@@ -273,3 +274,8 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
         wall_time_s=time.perf_counter() - wall_start, sensor_names=sensors.names, trace=trace,
         route=route, targets=tuple(seeker.targets), leak=the_leak, map_grid=nav.grid,
         map_frame=nav.frame, fleet=None if fleet is None else fleet.outcome(steps * dt))
+
+
+def _name_of(search) -> str:
+    """A strategy's name in results: the registered name given, or its factory's own name."""
+    return search if isinstance(search, str) else getattr(search, "__name__", type(search).__name__)
