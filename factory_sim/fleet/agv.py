@@ -13,6 +13,10 @@ if TYPE_CHECKING:
     from factory_sim.fleet.model import FloorModel
 
 
+#: the step of backing off a dock and turning about
+BACK_OFF = object()
+
+
 class Agv:
     """A vehicle of the fleet. `node` is None while it waits off the field (in its start area).
 
@@ -50,7 +54,9 @@ class Agv:
             self.idle = False
             began = env.now
             for step in self._steps(job):
-                if isinstance(step, str):
+                if step is BACK_OFF:
+                    yield from self._back_off()
+                elif isinstance(step, str):
                     yield from self._go(step)
                 else:   # a manoeuvre: stand at the dock that long
                     yield env.timeout(step)
@@ -61,7 +67,7 @@ class Agv:
         run = self.run_
         traffic, env = run.traffic, run.env
         if self.node is not None and self.node in traffic.refuges:
-            yield env.timeout(self._back_off())   # it drove in: back out and turn first
+            yield from self._back_off()   # it drove in: back out and turn first
         while True:
             entering = self.node is None
             route = run.router.route(self.start_node if entering else self.node, dest)
@@ -108,15 +114,16 @@ class Agv:
             append((env.now, "exit", me, self.node))
             self.node = None
 
-    def _back_off(self) -> float:
-        """Log the start of backing off the dock and turning about; its duration."""
+    def _back_off(self):
+        """Back off the dock and turn about, logging when it begins (the audit reads it)."""
         run = self.run_
         run.log.append((run.env.now, "back", self.id, self.node))
+        yield run.env.timeout(run.agv.leave_dock_s)
         self.distance_m += run.agv.back_off_m
-        return run.agv.leave_dock_s
 
     def _steps(self, job: Job):
-        """What a job takes, as it unfolds: a node to drive to, or the seconds of a manoeuvre.
+        """What a job takes, as it unfolds: a node to drive to, the seconds of a manoeuvre, or
+        `BACK_OFF`.
 
         Each step is taken by `process` before the next is asked for, so what follows a step
         sees the plant as that step left it.
@@ -130,17 +137,17 @@ class Agv:
             plant.read(part, self.id)
             dest = run.book_destination(self, job.source, part)
             if dest is None:    # nowhere to take it yet: leave it, its type is now known
-                yield self._back_off()
+                yield BACK_OFF
                 run.release(job.source)
                 return
         yield agv.magnet_s
         self.carrying = plant.take(job.source, self.id)
-        yield self._back_off()
+        yield BACK_OFF
         run.release(job.source)
         yield dest
         yield agv.magnet_s
         plant.put(self.carrying, dest, self.id)
         self.carrying = None
-        yield self._back_off()
+        yield BACK_OFF
         run.release(dest)
 
