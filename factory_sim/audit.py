@@ -194,8 +194,7 @@ def body_overlaps(log, floor: Floor, agv: AgvConfig, until: float) -> int:
         boxes = [_box(x[on], y[on]) for x, y, _, on in poses]
         for i, j in combinations(range(len(ids)), 2):
             if not _near(boxes[i], boxes[j], 2 * body.reach_m):
-                if was[i, j]:
-                    was[i, j] = False
+                was[i, j] = False
                 continue
             xi, yi, hi, oni = poses[i]
             xj, yj, hj, onj = poses[j]
@@ -207,7 +206,7 @@ def body_overlaps(log, floor: Floor, agv: AgvConfig, until: float) -> int:
                                              body.corners(xj[k], yj[k], hj[k]))
             starts = hit & ~np.concatenate(([was[i, j]], hit[:-1]))
             overlaps += int(starts.sum())
-            was[i, j] = hit[-1] if len(hit) else was[i, j]
+            was[i, j] = hit[-1]
     return overlaps
 
 

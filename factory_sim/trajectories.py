@@ -24,7 +24,8 @@ from factory_sim.floor import Floor
 
 @dataclass
 class Trajectory:
-    """One AGV's knots (t, x, y, heading with turns unwrapped) and its spans on the field."""
+    """One AGV's knots (t, x, y, heading with turns unwrapped) and its spans on the field:
+    lists while `trajectories` adds knots, arrays (the spans flattened) once it returns."""
 
     t: list[float] = field(default_factory=list)
     x: list[float] = field(default_factory=list)
@@ -43,10 +44,6 @@ class Trajectory:
 
     def poses(self, times: np.ndarray):
         """(x, y, heading, on field?) at each of `times` (in increasing order)."""
-        if not isinstance(self.t, np.ndarray):   # done adding knots: read as arrays from now
-            self.t, self.x, self.y, self.heading = (
-                np.asarray(v, dtype=float) for v in (self.t, self.x, self.y, self.heading))
-            self.on_field = np.asarray(self.on_field, dtype=float).ravel()   # enter, exit, ...
         lo = max(0, np.searchsorted(self.t, times[0]) - 1)
         hi = np.searchsorted(self.t, times[-1], side="right") + 1
         kt = self.t[lo:hi]
@@ -99,6 +96,8 @@ def trajectories(log, floor: Floor, agv: AgvConfig) -> dict[int, Trajectory]:
         elif kind == "exit":
             t, _, a, _ = r
             out[a].on_field[-1][1] = t
-    for traj in out.values():
-        traj.heading = [0.0 if math.isnan(h) else h for h in traj.heading]
+    for traj in out.values():   # done adding knots: arrays from here on
+        traj.t, traj.x, traj.y = (np.asarray(v, dtype=float) for v in (traj.t, traj.x, traj.y))
+        traj.heading = np.nan_to_num(np.asarray(traj.heading, dtype=float), nan=0.0)
+        traj.on_field = np.asarray(traj.on_field, dtype=float).ravel()   # enter, exit, ...
     return out

@@ -10,10 +10,10 @@ import sys
 from contextlib import contextmanager
 from pathlib import Path
 
+from factory_sim.limits import MAX_SEED
 from factory_sim.study import ResultStore, load_study, run_study
 from factory_sim.study.execute import WorkerLost, check_backend
 from factory_sim.study.report import fleet_knees, summarise, table, write_csvs
-from factory_sim.study.spec import MAX_SEED
 from factory_sim.study.store import STORE_NAME
 
 from .common import bounded_int, progress_bar

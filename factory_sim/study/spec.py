@@ -41,14 +41,12 @@ import numpy as np
 from factory_sim.config.build import build, build_field
 from factory_sim.config.shipped import load_scenario, resolve
 from factory_sim.config.yamlsafe import ConfigError, YamlMap, describe, load_yaml
-from factory_sim.limits import MAX_STUDY_RUNS
+from factory_sim.limits import MAX_SEED, MAX_STUDY_RUNS
 
 from .params import FILE_PARAMS, PARAMS
 
 HEADER_KEYS = ("kind", "name", "description", "seed", "repeats", "routes")
 TOP_KEYS = (*HEADER_KEYS, "fixed", "grid", "samples")
-#: the largest seed a study takes: what SQLite and numpy hold as a 64-bit integer
-MAX_SEED = 2**63 - 1
 #: the stream of the study's random numbers that draws its samples (runs have their own seeds)
 SAMPLE_STREAM = 1
 #: sampled leaks are kept this far inside the floor's edge, as the patrol keeps its targets
