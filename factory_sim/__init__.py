@@ -17,6 +17,7 @@ _HOMES = {
     "PartType": "factory_sim.parts", "RoundResult": "factory_sim.competition",
     "run_round": "factory_sim.competition", "ShiftResult": "factory_sim.shift",
     "run_shift": "factory_sim.shift", "run_patrol": "factory_sim.missions.patrol",
+    "PatrolModel": "factory_sim.missions.patrol", "PatrolResult": "factory_sim.missions.patrol",
     "load_agv": "factory_sim.config.shipped", "load_amr": "factory_sim.config.shipped",
     "load_layout": "factory_sim.config.shipped", "load_scenario": "factory_sim.config.shipped",
 }

@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from operator import itemgetter
 
+import simpy
+
 from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import SupplyConfig
 from factory_sim.config.robot import AgvConfig
@@ -47,15 +49,17 @@ class ShiftResult(RunResult):
 
 
 def start_shift(floor: Floor, robot: AgvConfig | str | None, agvs: int, start: str, seed: int,
-                dispatch: str = "nearest", traffic: str = "windows") -> FloorModel:
-    """A fleet ready to work `floor` with parts arriving continuously, its clock at zero."""
+                dispatch: str = "nearest", traffic: str = "windows",
+                env: simpy.Environment | None = None) -> FloorModel:
+    """A fleet ready to work `floor` with parts arriving continuously, on `env` (a clock of
+    its own at zero by default)."""
     if start not in floor.starts:
         raise ShiftError(f"--start: {start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")
     agv_cfg = robot if isinstance(robot, AgvConfig) else load_agv(robot)
     types = (PartType.RAW, PartType.SEMI, PartType.PROCESSED)
     run = FloorModel(floor, agvs, agv_cfg, start, seed=seed, part_types=types,
-                     dispatch=dispatch, traffic=traffic)
+                     dispatch=dispatch, traffic=traffic, env=env)
     run.plant.run_continuously(floor.layout.supply or SupplyConfig())
     for place in floor.places_of_kind("incoming"):
         run.plant.add_part(types[int(run.rng.integers(3))], place.name)

@@ -139,7 +139,7 @@ def test_teleop_stops_at_a_wall_instead_of_entering_it(factory_floor, amr):
     for _ in range(200):
         session.step()
     assert session.blocked
-    assert session.pose[0] > amr.length_m / 2 - 0.02 and session.checker.collisions == 0
+    assert session.pose[0] > amr.length_m / 2 - 0.02 and session.collisions == 0
 
 
 def test_teleop_from_a_start_against_the_wall_cannot_go_through_it(factory_floor, amr):

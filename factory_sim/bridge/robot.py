@@ -1,10 +1,11 @@
 """The simulated AMR behind the bridge, as SimTwo stood in for the real one (thesis Fig. 4.3b):
 wheel speeds in, one 40 ms step, pose, gas readings and scans out.
 
-It is the patrol's body without its mind: the wheels and encoders move the true pose, the gas
-array samples the plume there, the LIDAR sweeps on its own clock, and walls, obstacles and the
-floor's fence stop the body as they would stop the real robot (each push is one collision).
-Everything random comes from one seed, so the same commands give the same run.
+It is the patrol's body without its mind, on the patrol's loop (`robot.loop`) with the wheels
+driven from outside: the wheels and encoders move the true pose, the gas array samples the plume
+there, the LIDAR sweeps on its own clock, and walls, obstacles and the floor's fence stop the
+body as they would stop the real robot (each push is one collision). Everything random comes
+from one seed, so the same commands give the same run.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import simpy
 
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.gas import GasArrayConfig, PlumeConfig
@@ -21,6 +23,7 @@ from factory_sim.missions.patrol import load_gas_array, load_lidar
 from factory_sim.robot import Pose
 from factory_sim.robot.body import AmrBody
 from factory_sim.robot.lidar import Lidar, Scan
+from factory_sim.robot.loop import ControlLoop
 from factory_sim.world.plume import Leak, make_plume
 from factory_sim.world.raycast import segments_of
 
@@ -49,9 +52,10 @@ def scan_message(seq: int, scan: Scan) -> ScanMsg:
 class SimulatedRobot:
     """The AMR on `scenario`, stepped one control period at a time by `step`.
 
-    `leak` is (x, y) or None for clean air. With `lidar` given, `scan` returns a sweep at the
-    first step at or after each LIDAR period (0.1 s), taken from that step's pose, so a client
-    pairs it with the STATE of the same time without interpolating.
+    `leak` is (x, y) or None for clean air. With `scans`, the LIDAR sweeps every period of its
+    own (0.1 s) from the true pose at that instant, and `scan` hands over the latest sweep not
+    yet handed over; the sweep carries its time, so a client pairs it with the poses of the
+    STATE messages around it (as `ScanMapper` does).
     """
 
     def __init__(self, scenario: ScenarioConfig, amr: AmrConfig, *,
@@ -63,19 +67,35 @@ class SimulatedRobot:
         self.max_wheel_mps = wheel_limit_mps(amr)
         pose = (float(scenario.start[0]), float(scenario.start[1]),
                 math.radians(scenario.start_heading_deg))
-        the_leak = None if leak is None else Leak(leak, leak_time_s, make_plume(PlumeConfig()))
-        self._body = AmrBody(scenario, amr, pose, encoder_rng, gas or load_gas_array(), gas_rng,
-                             the_leak)
-        self._lidar = Lidar(lidar or load_lidar(), lidar_rng) if scans else None
-        self._segments = segments_of(scenario)
-        self._next_scan = 0.0
-        self.contact = self._body.start_contact
+        self._body = AmrBody(scenario, amr, pose, encoder_rng, gas or load_gas_array(), gas_rng)
+        self._env = simpy.Environment()
+        self._loop = ControlLoop(self._env, self._body, contact="stop",
+                                 lidar=Lidar(lidar or load_lidar(), lidar_rng) if scans else None,
+                                 segments=segments_of(scenario))
+        self._loop.driver = lambda _loop: self.applied
+        self._scan: Scan | None = None
+        self._loop.on_scan.append(self._sweep)
+        if leak is not None:
+            self._loop.start_leak(Leak(leak, leak_time_s, make_plume(PlumeConfig())))
         self.applied = (0.0, 0.0)
-        self.steps = 0
+        self._loop.start()
+        self._env.run(until=self._env.timeout(0))   # the sweep at time 0, no period begun yet
+
+    def _sweep(self, scan: Scan) -> None:
+        self._scan = scan
+
+    @property
+    def steps(self) -> int:
+        return self._loop.steps
 
     @property
     def t_s(self) -> float:
-        return self.steps * self.dt
+        return self._loop.t_s
+
+    @property
+    def contact(self) -> bool:
+        """Whether the body touches an obstacle."""
+        return self._loop.in_contact
 
     @property
     def collisions(self) -> int:
@@ -93,14 +113,10 @@ class SimulatedRobot:
     def step(self, v_left_mps: float, v_right_mps: float) -> None:
         """One control period at these wheel speeds: move until anything stops the body,
         count the contact, sample the gas."""
-        self.steps += 1
         self.applied = (v_left_mps, v_right_mps)
-        self.contact = self._body.advance_solid(v_left_mps, v_right_mps, self.t_s)
+        self._loop.step()
 
     def scan(self) -> Scan | None:
-        """The LIDAR sweep due at this step, or None (no LIDAR, or not yet time)."""
-        if self._lidar is None or self.t_s < self._next_scan - 1e-9:
-            return None
-        while self._next_scan <= self.t_s + 1e-9:
-            self._next_scan += self._lidar.cfg.period_s
-        return self._lidar.scan(self._segments, self.pose, self.t_s)
+        """The latest LIDAR sweep not yet handed over, or None."""
+        scan, self._scan = self._scan, None
+        return scan

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+import simpy
+
 from factory_sim.fleet.dispatch import Job
 from factory_sim.plant import Part
 from factory_sim.routing import Route
@@ -38,8 +40,15 @@ class Agv:
         self.escape_s = math.inf
 
     def process(self):
-        """The AGV's life: take a job, do it step by step; with none, leave the dock for where
-        it may stay, and wait there for the plant to change."""
+        """The AGV's life, until the floor is halted (`FloorModel.halt`)."""
+        try:
+            yield from self._work()
+        except simpy.Interrupt:
+            return
+
+    def _work(self):
+        """Take a job, do it step by step; with none, leave the dock for where it may stay,
+        and wait there for the plant to change."""
         run = self.run_
         env = run.env
         while True:

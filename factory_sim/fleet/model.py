@@ -123,8 +123,8 @@ class FloorModel:
         self.dispatcher = _dispatcher(dispatch, self.router)
         self.blocked: set[int] = set()   # AGVs whose route cannot be booked at any time yet
         self.agvs = [Agv(i, self, homes[i]) for i in range(len(specs))]
-        for vehicle in self.agvs:
-            self.env.process(vehicle.process())
+        self._processes = [self.env.process(vehicle.process()) for vehicle in self.agvs]
+        self.halted_at: float | None = None
 
     def step(self) -> None:
         """Process the clock's next event."""
@@ -133,6 +133,17 @@ class FloorModel:
     def run(self, until: float | simpy.Event | None = None) -> None:
         """Run the clock until a time or an event (or until nothing is left to do)."""
         self.env.run(until=until)
+
+    def halt(self) -> None:
+        """The factory's emergency stop: every AGV stands where it is from now on (one halfway
+        along an edge stays there: the event log still shows the move it began). The plant's
+        machines and supply go on; the clock is the caller's to run."""
+        if self.halted_at is not None:
+            return
+        self.halted_at = self.env.now
+        for process in self._processes:
+            if process.is_alive:
+                process.interrupt("halt")
 
     def every(self, period_s: float, observe: Callable[[FloorModel], object]) -> None:
         """Call `observe(model)` now and every `period_s` of simulated time, while it runs."""

@@ -88,7 +88,7 @@ def state(session: PatrolSession, *, path, scan, paused: bool, speed: float) -> 
     hits (or null when there is none), the camera view, and the search so far."""
     s = session
     leak_on = s.leak is not None and s.t_s >= s.leak.start_s
-    view = forward_view(s.nav.segments, s.pose, s.leak.source_xy if leak_on else None)
+    view = forward_view(s.segments, s.pose, s.leak.source_xy if leak_on else None)
     hits = None if scan is None else _points(hits_world(scan)[::2], 2)
     return {
         "type": "state", "t": round(s.t_s, 3), "mode": s.mode, "paused": paused,
@@ -105,5 +105,5 @@ def state(session: PatrolSession, *, path, scan, paused: bool, speed: float) -> 
         "leak": None if s.leak is None else {"xy": list(s.leak.source_xy),
                                              "start_s": round(s.leak.start_s, 3),
                                              "active": leak_on},
-        "collisions": s.checker.collisions, "replans": s.nav.replans, "blocked": s.blocked,
+        "collisions": s.collisions, "replans": s.nav.replans, "blocked": s.blocked,
     }

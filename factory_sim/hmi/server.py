@@ -135,8 +135,8 @@ class ControlServer:
 
     def _send_frame(self, now: float) -> None:
         s = self.session
-        scan = s.lidar.last if s.lidar.last is not self._sent_scan else None
-        self._sent_scan = s.lidar.last
+        scan = s.last_scan if s.last_scan is not self._sent_scan else None
+        self._sent_scan = s.last_scan
         frame = messages.state(s, path=self._path, scan=scan, paused=self.paused,
                                speed=self.speed)
         self._path = []

@@ -1,11 +1,10 @@
-"""The patrol's AMR as a session an operator steers live, stepped 40 ms at a time.
+"""The patrol as a session an operator steers live: a thin operator layer over `PatrolModel`.
 
-It composes the blocks `run_patrol` is built of, seeded the same way: the point follower on a
-working route the operator clicks (a spline from where the robot stands, sampled every 0.20 m,
-closed back to that point when it loops), the encoders and the kinematics, the footprint
-checker, the LIDAR mapping of `MapNavigator`, the gas array, and the search (`Seeker`). A leak
-starts when the operator says; crossing the threshold on the route starts the search. In
-teleoperation the operator's twist drives the wheels instead, and a step that would push the
+The model is the batch patrol's, seeded the same way, stepped 40 ms at a time: its loop, LIDAR
+mapping, gas array, alarm and search. The session adds what an operator does: a working route
+clicked on the floor (a spline from where the robot stands, sampled every 0.20 m, closed back
+to that point when it loops), starting and stopping it, a leak started when the operator says,
+and teleoperation, where the operator's twist drives the wheels and a step that would push the
 body into an obstacle is not taken (the operator sees the stop), while sensing and mapping go on.
 
 Laying the route is the one operator action whose work grows with what is asked (up to
@@ -18,7 +17,6 @@ nothing the steps use, and `install_route` puts it in place unless a newer edit 
 from __future__ import annotations
 
 import math
-from collections import deque
 from typing import NamedTuple
 
 import numpy as np
@@ -28,26 +26,18 @@ from factory_sim.config.gas import GasArrayConfig, PlumeConfig
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.scenario import ScenarioConfig
 from factory_sim.limits import MAX_ROUTE_SPAN_M, MAX_ROUTE_WAYPOINTS
-from factory_sim.missions.explore import MapNavigator
 from factory_sim.missions.navigate import NavigationError
-from factory_sim.missions.patrol import (
-    CLEARANCE_M,
-    EDGE_MARGIN_M,
-    SETTLE_S,
-    check_leak,
-    load_gas_array,
-    load_lidar,
-)
-from factory_sim.missions.search_phase import Seeker, settle_steps
+from factory_sim.missions.patrol import SETTLE_S, PatrolModel
 from factory_sim.missions.working_route import SPACING_M
-from factory_sim.robot import PointFollower, spline_route
-from factory_sim.robot.body import AmrBody
-from factory_sim.robot.lidar import Lidar, Scan
+from factory_sim.robot import spline_route
+from factory_sim.robot.lidar import Scan
 from factory_sim.robot.route import worst_span_m
-from factory_sim.search import make_strategy
 from factory_sim.world.footprint import FootprintChecker
-from factory_sim.world.plume import Leak, field_at, make_plume
+from factory_sim.world.plume import Leak, field_at
 from factory_sim.world.space import scenario_space
+
+#: the operator's names for the model's states
+_MODES = {"route": "patrol", "approach": "search", "operator": "teleop"}
 
 
 class RouteRequest(NamedTuple):
@@ -58,16 +48,6 @@ class RouteRequest(NamedTuple):
     here: tuple[float, float]
     waypoints: tuple[tuple[float, float], ...]
     loop: bool
-
-
-class SeenLidar(Lidar):
-    """The navigator's LIDAR, keeping its latest scan so the operator sees what the robot saw."""
-
-    last: Scan | None = None
-
-    def scan(self, segments, pose, time_s: float = 0.0) -> Scan:
-        self.last = super().scan(segments, pose, time_s)
-        return self.last
 
 
 class PatrolSession:
@@ -84,36 +64,14 @@ class PatrolSession:
                  plume: PlumeConfig | None = None, gas: GasArrayConfig | None = None,
                  lidar: LidarConfig | None = None) -> None:
         self.scenario, self.amr = scenario, amr
-        self.leak_xy = None if leak is None and scenario.leak is None else check_leak(
-            scenario, scenario.leak if leak is None else leak)
-        self.threshold = scenario.threshold if threshold is None else float(threshold)
-        self.search_name, self.settle_s = search, settle_s
-        self.plume = make_plume(plume or PlumeConfig())
-        rng = np.random.default_rng(seed)
-        encoder_rng, lidar_rng, gas_rng, self._strategy_rng = rng.spawn(4)
-        self.pose = (float(scenario.start[0]), float(scenario.start[1]),
-                     math.radians(scenario.start_heading_deg))
-        self.dt_s = amr.controller.period_s
-        self.follower = PointFollower(amr)
-        self.body = AmrBody(scenario, amr, self.pose, encoder_rng, gas or load_gas_array(),
-                            gas_rng)
-        body = self.body
-        self.drive, self.checker, self.sensors = body.drive, body.checker, body.sensors
-        self.nav = MapNavigator(scenario, amr, lidar or load_lidar(), self.pose, lidar_rng,
-                                planner=planner, margin_m=CLEARANCE_M)
-        old = self.nav.lidar
-        self.nav.lidar = self.lidar = SeenLidar(old.cfg, old.rng, fast=old.fast)
-        self._lo = np.array(scenario.bounds_min) + EDGE_MARGIN_M
-        self._hi = np.array(scenario.bounds_max) - EDGE_MARGIN_M
-
-        n = len(self.sensors.names)
-        self.steps = 0
-        self.mode = "idle"
-        self.raw, self.filtered = np.zeros(n), np.zeros(n)
-        self.reading = 0.0
-        self.detection_time_s: float | None = None
-        self.detection_xy: tuple[float, float] | None = None
-        self.seeker: Seeker | None = None
+        self.model = PatrolModel(scenario, amr, leak=leak, leak_time_s=math.inf,
+                                 threshold=threshold, route=(), planner=planner, search=search,
+                                 seed=seed, max_time_s=None, settle_s=settle_s, plume=plume,
+                                 gas=gas, lidar=lidar, end_when_done=False, keep_trace=False,
+                                 on_scan=self._saw)
+        self.threshold, self.dt_s = self.model.threshold, self.model.dt_s
+        self.sensors, self.nav = self.model.sensors, self.model.nav
+        self.last_scan: Scan | None = None
         self.waypoints: list[tuple[float, float]] = []
         self.loop = True
         self.route = np.empty((0, 2))
@@ -122,24 +80,83 @@ class PatrolSession:
         self.defer_routes = False
         self._route_checker = FootprintChecker(scenario_space(scenario), amr)
         self.twist = (0.0, 0.0)
-        self.blocked = False
-        self._targets: list[tuple[float, float]] = []
-        self._rows = deque([[0.0, *self.pose, *([0.0] * (2 * n))]],
-                           maxlen=settle_steps(settle_s, self.dt_s))
 
+    def _saw(self, _model: PatrolModel, scan: Scan) -> None:
+        self.last_scan = scan
+
+    # -- what the operator sees ----------------------------------------------------------
     @property
     def t_s(self) -> float:
-        return self.steps * self.dt_s
+        return self.model.t_s
+
+    @property
+    def pose(self):
+        return self.model.pose
+
+    @property
+    def mode(self) -> str:
+        """"idle", "patrol", "search" (approaching the estimate included), "found" or
+        "teleop"."""
+        state = self.model.state
+        if state == "done":
+            return "found" if self.model.estimate is not None else "idle"
+        return _MODES.get(state, state)
+
+    @property
+    def leak_xy(self) -> tuple[float, float] | None:
+        return self.model.leak_xy
 
     @property
     def leak(self) -> Leak | None:
-        """The leak raised so far, or None for clean air."""
-        return self.body.leak
+        """The leak raised so far (it may begin later), or None for clean air."""
+        return self.model.leak
 
     @property
     def alarm(self) -> bool:
         """Latched once the reading has crossed the threshold."""
-        return self.detection_time_s is not None
+        return self.model.detection_time_s is not None
+
+    @property
+    def detection_time_s(self) -> float | None:
+        return self.model.detection_time_s
+
+    @property
+    def detection_xy(self) -> tuple[float, float] | None:
+        return self.model.detection_xy
+
+    @property
+    def reading(self) -> float:
+        return self.model.reading
+
+    @property
+    def raw(self) -> np.ndarray:
+        return self.model.body.raw
+
+    @property
+    def filtered(self) -> np.ndarray:
+        return self.model.body.filtered
+
+    @property
+    def collisions(self) -> int:
+        return self.model.body.collisions
+
+    @property
+    def blocked(self) -> bool:
+        """Whether the last step was refused because it would push the body into an obstacle."""
+        return self.model.loop.refused
+
+    @property
+    def segments(self) -> np.ndarray:
+        """The walls the robot's sensors see, as segments."""
+        return self.model.loop.segments
+
+    @property
+    def targets(self) -> list[tuple[float, float]]:
+        return self.model.targets
+
+    @property
+    def estimate(self) -> tuple[float, float] | None:
+        return self.model.estimate
 
     # -- the working route --------------------------------------------------------------
     def add_waypoint(self, xy) -> None:
@@ -171,7 +188,7 @@ class PatrolSession:
         self.waypoints.clear()
         self._rebuild_route()
         if self.mode == "patrol":
-            self.mode = "idle"
+            self.model.stand()
 
     def set_loop(self, loop: bool) -> None:
         self._check_span(self.waypoints, bool(loop))
@@ -186,15 +203,13 @@ class PatrolSession:
             self._rebuild_route()
         elif not self.route_current:
             raise NavigationError("the route is still being laid: start again")
-        if len(self._targets) == 0:
+        if len(self.route) < 2:
             raise NavigationError("the route has no length: add a waypoint away from the robot")
-        self.seeker = None
-        self.mode = "patrol"
+        self.model.follow_route()
 
     def stop(self) -> None:
         """Stand still, dropping the route or the search under way."""
-        self.seeker = None
-        self.mode = "idle"
+        self.model.stand()
 
     def _check_span(self, waypoints, loop: bool) -> None:
         floor = (self.scenario.bounds_min, self.scenario.bounds_max)
@@ -243,24 +258,20 @@ class PatrolSession:
         if version != self.route_version:
             return False
         self.route, self.route_clear, self._laid_version = route, clear, version
-        self._targets = [tuple(p) for p in self.route[1:]]
-        self.follower.reset()
+        self.model.set_route(route, self.loop)
         return True
 
     # -- the leak and the operator --------------------------------------------------------
     def trigger_leak(self, xy=None, start_s: float | None = None) -> None:
         """Start the leak at `xy` (by default where the session was told it is), now or at
         `start_s` on the simulation clock; the plume is zero until then."""
-        where = self.leak_xy if xy is None else xy
-        self.leak_xy = check_leak(self.scenario, where, "leak")
-        self.body.leak = Leak(self.leak_xy, self.t_s if start_s is None else float(start_s),
-                              self.plume)
+        self.model.start_leak(xy, start_s)
 
     def set_teleop(self, on: bool) -> None:
         """Hand the wheels to the operator, or take them back (the robot then stands)."""
-        self.seeker = None
         self.twist = (0.0, 0.0)
-        self.mode = "teleop" if on else "idle"
+        self.model.drive_by(self._stick if on else None)
+        self.model.loop.contact = "refuse" if on else "pass"
 
     def set_twist(self, forward: float, turn: float) -> None:
         """The operator's stick in [-1, 1]: forward at up to V0, turning left at up to the
@@ -269,71 +280,20 @@ class PatrolSession:
         self.twist = (float(np.clip(forward, -1, 1)) * c.v0_mps,
                       float(np.clip(turn, -1, 1)) * c.max_turn_rate_radps)
 
+    def _stick(self, model: PatrolModel):
+        """The wheel speeds of the operator's twist, or None to stand."""
+        if self.twist == (0.0, 0.0):
+            return None
+        v, omega = self.twist
+        drive = model.body.drive
+        if drive.convention == "thesis":   # its twist turns clockwise-positive
+            omega = -omega
+        return drive.twist_to_wheel_speeds(v, omega)
+
     # -- the 40 ms step ------------------------------------------------------------------
     def step(self) -> None:
         """Advance one control period: command, wheels, body, mapping, gas, alarm."""
-        now, dt = self.t_s, self.dt_s
-        cmd = self._command(now)
-        before = self.pose
-        after = self.body.move(*((0.0, 0.0) if cmd is None else cmd))
-        self.blocked = self.mode == "teleop" and self._bumps(before, after)
-        self.pose = before if self.blocked else after
-        self.steps += 1
-        self.body.settle(self.pose, now + dt)
-        self.nav.observe(before, self.pose, now, dt)
-        self.raw, self.filtered = self.body.raw, self.body.filtered
-        self.reading = self.sensors.combined(self.filtered)
-        self._rows.append([now + dt, *self.pose, *self.raw, *self.filtered])
-        if self.reading >= self.threshold and self.detection_time_s is None:
-            self.detection_time_s, self.detection_xy = now + dt, self.pose[:2]
-        if self.mode == "patrol" and self.reading >= self.threshold:
-            self._begin_search(now + dt)
-
-    def _bumps(self, before, after) -> bool:
-        """Whether moving to `after` pushes the body into an obstacle (one it was clear of, or
-        deeper into one it was placed against), as the UDP robot's solid body is stopped."""
-        return self.checker.pushes_into(before, after)
-
-    def _command(self, now: float):
-        """Wheel speeds (left, right) for this step, or None to stand."""
-        if self.mode == "patrol":
-            cmd = self.follower.command(self.pose, self._targets)
-            if cmd.done and self.loop:
-                self.follower.reset()
-                cmd = self.follower.command(self.pose, self._targets)
-            if cmd.done:
-                self.mode = "idle"
-                return None
-            return cmd.v_left_mps, cmd.v_right_mps
-        if self.mode == "search":
-            cmd = self.seeker.command(self.pose, now, self._rows, self.reading)
-            if self.seeker.phase == "done":
-                self.mode = "found" if self.seeker.found else "idle"
-            return None if cmd is None else (cmd.v_left_mps, cmd.v_right_mps)
-        if self.mode == "teleop" and self.twist != (0.0, 0.0):
-            v, omega = self.twist
-            if self.drive.convention == "thesis":   # its twist turns clockwise-positive
-                omega = -omega
-            return self.drive.twist_to_wheel_speeds(v, omega)
-        return None
-
-    def _begin_search(self, now: float) -> None:
-        strategy = make_strategy(self.search_name, self._strategy_rng)
-        self.seeker = Seeker(strategy, self.nav, self.sensors, self._lo, self._hi,
-                             self.settle_s, self.dt_s)
-        self.seeker.begin(self.pose, self.reading, now)
-        self.mode = "search" if self.seeker.phase != "done" else "idle"
-
-    # -- what the operator sees ----------------------------------------------------------
-    @property
-    def targets(self) -> list[tuple[float, float]]:
-        return [] if self.seeker is None else self.seeker.targets
-
-    @property
-    def estimate(self) -> tuple[float, float] | None:
-        if self.seeker is None or not self.seeker.found:
-            return None
-        return tuple(self.seeker.strategy.estimate)
+        self.model.step()
 
     def field(self, step_m: float) -> tuple[np.ndarray, tuple[int, int]]:
         """The leak's true concentration on a grid of `step_m` cells over the floor, row 0 at

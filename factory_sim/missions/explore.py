@@ -1,7 +1,7 @@
 """Driving to a goal through obstacles the robot has not seen yet (thesis §6.4).
 
 The robot plans on its own map, built from LIDAR scans, in which unknown cells are free; it
-drives the plan in the 40 ms loop of `drive_points` and scans every 100 ms. When a newly mapped
+drives the plan in the 40 ms loop of `robot.loop` and scans every 100 ms. When a newly mapped
 obstacle blocks a cell of the path still ahead of it, it plans again from where it is, so the
 route bends round obstacles as they come into the LIDAR's 4 m. When the goal cannot be reached
 on the map it heads for the reachable cell nearest to it, as `plan(..., nearest=True)` does.
@@ -17,21 +17,24 @@ from dataclasses import dataclass, field
 from itertools import pairwise
 
 import numpy as np
+import simpy
 
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.scenario import ScenarioConfig
 from factory_sim.planning import plan, sample_path
 from factory_sim.planning.smooth import visible
-from factory_sim.robot import DiffDrive, Encoders, Odometry, PointFollower
+from factory_sim.robot import PointFollower
+from factory_sim.robot.body import AmrBody
 from factory_sim.robot.lidar import Lidar, ScanMapper
-from factory_sim.world import GridFrame, scenario_grid, scenario_space, structuring_element
-from factory_sim.world.footprint import FootprintChecker
-from factory_sim.world.raycast import obstacle_segments, segments_of
+from factory_sim.robot.loop import STOP, ControlLoop, PoseTrack
+from factory_sim.world import GridFrame, scenario_grid, structuring_element
+from factory_sim.world.raycast import segments_of
 
 from .navigate import (
     GOAL_REACHED_M,
     ROUTE_SPACING_M,
+    NavigationError,
     planner_options,
     robot_radius_m,
     trip_ends,
@@ -137,99 +140,47 @@ def drive_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConf
     start_xy = tuple(float(v) for v in (scenario.start if start is None else start))
     goal = scenario.goal if goal is None else goal
     if goal is None:
-        raise ValueError(f"{scenario.name}: the scenario has no goal")
+        raise NavigationError(f"{scenario.name}: the scenario has no goal")
     goal_xy = (float(goal[0]), float(goal[1]))
     heading = scenario.start_heading_deg if heading_deg is None else heading_deg
     pose: Pose = (*start_xy, math.radians(heading))
 
     encoder_rng, lidar_rng = rng.spawn(2)
-    dt, scan_period = amr.controller.period_s, lidar_cfg.period_s
-    frame = GridFrame.covering(scenario.bounds_min, scenario.bounds_max, scenario.resolution_m)
-    radius = robot_radius_m(amr) if scenario.robot_radius_m is None else scenario.robot_radius_m
-    mapper = ScanMapper(frame, robot_radius_m=radius)
-    lidar = Lidar(lidar_cfg, lidar_rng)
-    segments = segments_of(scenario)
-    checker = FootprintChecker(scenario_space(scenario), amr)
-    drive, follower = DiffDrive(amr), PointFollower(amr)
-    encoders, odometry = Encoders(amr, encoder_rng), Odometry(amr, pose)
-    options = planner_options or {}
+    env = simpy.Environment()
+    loop = ControlLoop(env, AmrBody(scenario, amr, pose, encoder_rng),
+                       lidar=Lidar(lidar_cfg, lidar_rng), segments=segments_of(scenario),
+                       localization="odometry" if use_odometry else "truth",
+                       max_steps=math.floor(max_time_s / amr.controller.period_s + 1e-9))
+    nav = MapNavigator(scenario, amr, loop, planner=planner, planner_options=planner_options)
 
-    true_poses, odo_poses, paths = [pose], [pose], []
-    planning_time, replans = 0.0, 0
-    start_in_contact = checker.start(pose)
-    mapper.add_pose(0.0, pose)
-    mapper.add_scan(lidar.scan(segments, pose, 0.0))
-    next_scan = scan_period
-    grid = mapper.grid()
-    occupied = mapper.occupied()
-    element = structuring_element(radius, frame.resolution_m, mapper.element)
+    def to_goal(loop: ControlLoop):
+        if nav.goal_xy is None:
+            nav.set_goal(loop.believed, goal_xy)
+        cmd = nav.command(loop.believed)
+        return STOP if cmd is None else (cmd.v_left_mps, cmd.v_right_mps)
 
-    def new_route(believed: Pose) -> _Route:
-        nonlocal planning_time
-        t0 = time.perf_counter()
-        route = _plan_route(planner, frame, grid, believed[:2], goal_xy, options)
-        planning_time += time.perf_counter() - t0
-        paths.append(route.points)
-        follower.reset()
-        return route
+    loop.driver = to_goal
+    track = PoseTrack(loop)
+    env.run(loop.start())
 
-    route = new_route(pose)
-    max_steps = math.floor(max_time_s / dt + 1e-9)
-    steps = 0
-    while steps < max_steps:
-        believed = odometry.pose if use_odometry else pose
-        cmd = follower.command(believed, route.targets)
-        if cmd.done:
-            if route.found:
-                break
-            # At the nearest reachable point: stop unless the map now offers a way on.
-            previous = route.points[-1]
-            route = new_route(believed)
-            if math.dist(route.points[-1], previous) < frame.resolution_m and not route.found:
-                break
-            continue
-        wheels = encoders.step(cmd.v_left_mps, cmd.v_right_mps, dt)
-        before, t_before = pose, steps * dt
-        pose = drive.step(pose, wheels.travel_left_m / dt, wheels.travel_right_m / dt, dt)
-        steps += 1
-        now = steps * dt
-        odo = odometry.update(wheels.ticks_left, wheels.ticks_right)
-        checker.step(pose)
-        true_poses.append(pose)
-        odo_poses.append(odo)
-        while next_scan <= now + 1e-9:
-            # The LIDAR runs on its own 100 ms clock: between two steps the wheel speeds are
-            # constant, so the true pose at the scan's time is interpolated from the two steps.
-            scan_pose = _between(before, pose, (next_scan - t_before) / dt)
-            mapper.add_scan(lidar.scan(segments, scan_pose, next_scan))
-            next_scan += scan_period
-        mapper.add_pose(now, odo if use_odometry else pose)
-        now_occupied = mapper.occupied()
-        if (now_occupied != occupied).any():
-            _stamp(grid, now_occupied & ~occupied, element)
-            occupied = now_occupied
-            if route.blocked_ahead(grid, cmd.target):
-                replans += 1
-                route = new_route(odo if use_odometry else pose)
-
-    truth = np.array(true_poses)
-    final_error = math.dist(pose[:2], goal_xy)
+    truth = np.array(track.true)
+    final_error = math.dist(loop.pose[:2], goal_xy)
     return ExploreResult(
-        start=start_xy, goal=goal_xy, found=route.found,
+        start=start_xy, goal=goal_xy, found=nav.route.found,
         reached=final_error <= GOAL_REACHED_M,
-        time_s=steps * dt,
+        time_s=loop.steps * loop.dt,
         path_length_m=float(np.hypot(*np.diff(truth[:, :2], axis=0).T).sum()),
-        replans=replans,
-        collisions=checker.collisions,
+        replans=nav.replans,
+        collisions=loop.body.collisions,
         final_error_m=final_error,
         true_poses=truth,
-        odometry_poses=np.array(odo_poses),
-        paths=tuple(paths),
-        frame=frame,
-        grid=grid,
-        occupied=occupied,
-        start_in_contact=start_in_contact,
-        planning_time_s=planning_time,
+        odometry_poses=np.array(track.odometry),
+        paths=tuple(nav.paths),
+        frame=nav.frame,
+        grid=nav.grid,
+        occupied=nav.occupied,
+        start_in_contact=loop.body.start_contact,
+        planning_time_s=nav.planning_time_s,
     )
 
 
@@ -252,39 +203,36 @@ def plan_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConfi
 
 
 class MapNavigator:
-    """The mapping and planning of `drive_unknown` as an object that a longer mission steers.
+    """The robot's LIDAR map for a whole mission, and the drive to one goal at a time on it.
 
-    It keeps the robot's LIDAR map for the whole mission and drives to one goal at a time: the
-    caller moves the robot, hands every step to `observe` (which scans on the LIDAR's clock and
-    replans when a new obstacle blocks the path ahead) and asks `command` for the wheel speeds.
-    `command` answers None once the robot stands at the goal, or at the nearest reachable point
-    when the map offers no way to it. `margin_m` grows the obstacles on the map beyond the
-    robot's radius, a clearance for the LIDAR's noise and the grid's cells.
+    It listens to `loop`: it maps the loop's scans, paired with the poses the robot believes,
+    and when a newly mapped obstacle blocks the path ahead it plans again from where the robot
+    believes it is. The mission asks `command` for the wheel speeds each period; `command`
+    answers None once the robot stands at the goal, or at the nearest reachable point when the
+    map offers no way to it. `margin_m` grows the obstacles on the map beyond the robot's
+    radius, a clearance for the LIDAR's noise and the grid's cells.
     """
 
-    def __init__(self, scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConfig,
-                 pose: Pose, rng: np.random.Generator, *, planner: str = "wastar",
-                 planner_options: dict | None = None, margin_m: float = 0.0) -> None:
+    def __init__(self, scenario: ScenarioConfig, amr: AmrConfig, loop: ControlLoop, *,
+                 planner: str = "wastar", planner_options: dict | None = None,
+                 margin_m: float = 0.0) -> None:
         self.frame = GridFrame.covering(scenario.bounds_min, scenario.bounds_max,
                                         scenario.resolution_m)
         radius = margin_m + (robot_radius_m(amr) if scenario.robot_radius_m is None
                              else scenario.robot_radius_m)
         self.mapper = ScanMapper(self.frame, robot_radius_m=radius)
-        self.lidar = Lidar(lidar_cfg, rng)
-        self.segments = segments_of(scenario)
-        self.scan_period = lidar_cfg.period_s
         self.follower = PointFollower(amr)
         self.planner, self.options = planner, planner_options or {}
         self.paths: list[np.ndarray] = []
         self.replans, self.planning_time_s = 0, 0.0
         self.route: _Route | None = None
         self.goal_xy: tuple[float, float] | None = None
-        self.mapper.add_pose(0.0, pose)
-        self.mapper.add_scan(self.lidar.scan(self.segments, pose, 0.0))
-        self.next_scan = self.scan_period
+        self.mapper.add_pose(loop.t_s, loop.believed)
         self.grid = self.mapper.grid()
         self.occupied = self.mapper.occupied()
         self.element = structuring_element(radius, self.frame.resolution_m, self.mapper.element)
+        loop.on_scan.append(self.mapper.add_scan)
+        loop.on_step.append(self.observe)
 
     def set_goal(self, pose: Pose, goal_xy) -> None:
         """Plan from `pose` to `goal_xy` on the map as it is now."""
@@ -292,6 +240,7 @@ class MapNavigator:
         self._plan(pose)
 
     def _plan(self, pose: Pose) -> None:
+        self._learn()
         t0 = time.perf_counter()
         self.route = _plan_route(self.planner, self.frame, self.grid, pose[:2], self.goal_xy,
                                  self.options)
@@ -309,6 +258,7 @@ class MapNavigator:
                 return cmd
             if self.route.found:
                 return None
+            # At the nearest reachable point: stop unless the map now offers a way on.
             previous = self.route.points[-1]
             self._plan(pose)
             if (math.dist(self.route.points[-1], previous) < self.frame.resolution_m
@@ -316,27 +266,24 @@ class MapNavigator:
                 return None
         return None
 
-    def add_obstacles(self, obstacles) -> None:
-        """Obstacles that appear in the world (AGVs stopping): the LIDAR sees them from now on;
-        the map learns them as it scans them, like any other."""
-        self.segments = np.vstack([self.segments, obstacle_segments(obstacles)])
+    def observe(self, loop: ControlLoop) -> None:
+        """The period's end: map the scans waiting for this pose, replan if the path ahead is
+        now blocked."""
+        self.mapper.add_pose(loop.t_s, loop.believed)
+        if (self._learn() and self.route is not None
+                and self.route.blocked_ahead(self.grid, self.follower.target)):
+            self.replans += 1
+            self._plan(loop.believed)
 
-    def observe(self, before: Pose, pose: Pose, t_before: float, dt: float) -> None:
-        """Scan what the LIDAR saw between two steps and replan if the path ahead is blocked."""
-        now = t_before + dt
-        while self.next_scan <= now + 1e-9:
-            scan_pose = _between(before, pose, (self.next_scan - t_before) / dt)
-            self.mapper.add_scan(self.lidar.scan(self.segments, scan_pose, self.next_scan))
-            self.next_scan += self.scan_period
-        self.mapper.add_pose(now, pose)
+    def _learn(self) -> bool:
+        """Stamp the cells mapped as obstacles since the last look into the planner's map;
+        whether there were any."""
         now_occupied = self.mapper.occupied()
-        if (now_occupied != self.occupied).any():
-            _stamp(self.grid, now_occupied & ~self.occupied, self.element)
-            self.occupied = now_occupied
-            if self.route is not None and self.route.blocked_ahead(self.grid,
-                                                                   self.follower.target):
-                self.replans += 1
-                self._plan(pose)
+        if not (now_occupied != self.occupied).any():
+            return False
+        _stamp(self.grid, now_occupied & ~self.occupied, self.element)
+        self.occupied = now_occupied
+        return True
 
 
 def _plan_route(planner: str, frame: GridFrame, grid: np.ndarray, here, goal_xy,
@@ -396,9 +343,3 @@ def _stamp(grid: np.ndarray, new: np.ndarray, element: np.ndarray) -> None:
     for r, c in zip(*np.nonzero(new), strict=True):
         r0, r1, c0, c1 = max(r - k, 0), min(r + k + 1, rows), max(c - k, 0), min(c + k + 1, cols)
         grid[r0:r1, c0:c1] |= element[r0 - r + k:r1 - r + k, c0 - c + k:c1 - c + k]
-
-
-def _between(a: Pose, b: Pose, f: float) -> Pose:
-    """The pose a fraction `f` of the way from `a` to `b`, turning the short way."""
-    turn = math.remainder(b[2] - a[2], math.tau)
-    return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * turn)

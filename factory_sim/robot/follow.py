@@ -1,4 +1,4 @@
-"""Driving a list of points to the end: controller, wheels, encoders and odometry in the 40 ms loop.
+"""Driving a list of points to the end: the point follower driving the 40 ms loop (`loop.py`).
 
 The controller steers from the odometry estimate, as the real robot does between position fixes,
 or from the true pose, as the thesis' SimTwo runs do (the simulator reports it). Either way the
@@ -13,12 +13,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import simpy
 
 from factory_sim.config.amr import AmrConfig, OdometryErrors
 
+from .body import AmrBody
 from .controller import PointFollower
-from .drive import DiffDrive, Pose
-from .odometry import Encoders, Odometry
+from .drive import Pose
+from .loop import STOP, ControlLoop, PoseTrack
 from .route import cross_track_error
 
 
@@ -57,33 +59,34 @@ def drive_points(cfg: AmrConfig, start_pose: Pose, points: Sequence[Sequence[flo
     odometry starts at the true start pose. The result depends only on the inputs and `rng`.
     """
     targets = [(float(p[0]), float(p[1])) for p in points]
-    dt = cfg.controller.period_s
-    drive = DiffDrive(cfg)
+    env = simpy.Environment()
+    body = AmrBody(None, cfg, start_pose, rng, errors=errors)
+    loop = ControlLoop(env, body, localization="odometry" if use_odometry else "truth",
+                       max_steps=math.floor(max_time_s / cfg.controller.period_s + 1e-9))
     follower = PointFollower(cfg)
-    encoders = Encoders(cfg, rng, errors)
-    odometry = Odometry(cfg, start_pose)
-    true_pose = start_pose
-    true_poses, odo_poses, commands = [true_pose], [start_pose], []
-    max_steps = math.floor(max_time_s / dt + 1e-9)
-    while True:
-        cmd = follower.command(odometry.pose if use_odometry else true_pose, targets)
-        if cmd.done or len(commands) == max_steps:
-            break
-        wheels = encoders.step(cmd.v_left_mps, cmd.v_right_mps, dt)
-        true_pose = drive.step(true_pose, wheels.travel_left_m / dt,
-                               wheels.travel_right_m / dt, dt)
-        true_poses.append(true_pose)
-        odo_poses.append(odometry.update(wheels.ticks_left, wheels.ticks_right))
+    commands = []
+
+    def follow(loop: ControlLoop):
+        cmd = follower.command(loop.believed, targets)
+        if cmd.done:
+            return STOP
         commands.append((cmd.v_left_mps, cmd.v_right_mps))
-    truth = np.array(true_poses)
+        return commands[-1]
+
+    loop.driver = follow
+    track = PoseTrack(loop)
+    env.run(loop.start())
+    # a run that ends at `max_time_s` may stand on the last point all the same
+    reached = follower.command(loop.believed, targets).done
+    truth = np.array(track.true)
     return DriveResult(
-        reached=cmd.done,
-        time_s=len(commands) * dt,
+        reached=reached,
+        time_s=len(commands) * cfg.controller.period_s,
         true_poses=truth,
-        odometry_poses=np.array(odo_poses),
+        odometry_poses=np.array(track.odometry),
         wheel_commands_mps=np.array(commands, dtype=float).reshape(-1, 2),
         distance_true_m=float(np.hypot(*np.diff(truth[:, :2], axis=0).T).sum()),
-        distance_odometry_m=odometry.distance_m,
-        final_error_m=math.dist(true_pose[:2], targets[-1]),
+        distance_odometry_m=body.odometry.distance_m,
+        final_error_m=math.dist(loop.pose[:2], targets[-1]),
         cross_track=cross_track_error(np.array([start_pose[:2], *targets]), truth[:, :2]),
     )

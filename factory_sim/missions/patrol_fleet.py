@@ -2,12 +2,10 @@
 stops where it is when the AMR raises the leak alarm (the factory's emergency stop).
 
 The fleet is the shift's (`shift.start_shift`: parts arriving continuously, the time-windowed
-traffic manager), on its own simpy clock that the patrol advances to its own time. Until the
-alarm nothing the AGVs do reaches the AMR, so the fleet's clock is advanced only when the patrol
-asks where the fleet is: at the alarm and at the end. An AGV halfway along an edge when the
-fleet stops stays there; its pose is read from the event log, and from then on its body is an
-obstacle of the AMR's world: its LIDAR sees it, its map and planner go round it, and touching it
-is a collision. AGVs that keep working through the search are not seen.
+traffic manager), a `FloorModel` on the patrol's own simpy environment. An AGV halfway along
+an edge when the fleet stops stays there; its pose is read from the event log, and from then
+on its body is an obstacle of the AMR's world: its LIDAR sees it, its map and planner go round
+it, and touching it is a collision. AGVs that keep working through the search are not seen.
 """
 
 from __future__ import annotations
@@ -15,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from operator import itemgetter
 from pathlib import Path
+
+import simpy
 
 from factory_sim.audit import body_overlaps
 from factory_sim.config.scenario import FleetConfig, ObstacleConfig
@@ -52,34 +52,31 @@ class FleetOutcome:
                               for p in self.positions]}
 
 
-class SharedFleet:
-    """The fleet of a scenario's `fleet:` section; its layout is looked for beside the scenario
-    file first, then among the shipped layouts."""
+class PatrolFleet:
+    """The fleet of a scenario's `fleet:` section on `env`; its layout is looked for beside the
+    scenario file first, then among the shipped layouts."""
 
     def __init__(self, config: FleetConfig, seed: int, scenario_source: str,
-                 stop_on_alarm: bool | None = None) -> None:
+                 env: simpy.Environment, stop_on_alarm: bool | None = None) -> None:
         local = Path(scenario_source).parent / config.layout
         cfg, source = load_layout(local if local.is_file() else config.layout)
         self.floor = Floor(cfg, source)
         self.config = config
         self.stop_on_alarm = config.stop_on_alarm if stop_on_alarm is None else stop_on_alarm
         self.run = start_shift(self.floor, config.robot, config.agvs, config.start, seed,
-                               config.dispatch)
-        self.stopped_at: float | None = None
+                               config.dispatch, env=env)
 
-    def advance(self, t: float) -> None:
-        """Run the fleet's clock to `t`, unless it has stopped."""
-        if self.stopped_at is None and t > self.run.env.now:
-            self.run.env.run(until=t)
+    @property
+    def stopped_at(self) -> float | None:
+        return self.run.halted_at
 
-    def alarm(self, t: float) -> tuple[ObstacleConfig, ...]:
-        """The leak alarm at `t`: every AGV stops where it is, if the fleet stops on alarms.
+    def alarm(self) -> tuple[ObstacleConfig, ...]:
+        """The leak alarm, now: every AGV stops where it is, if the fleet stops on alarms.
         Returns the bodies of the AGVs now standing on the floor (none if they keep working)."""
-        self.advance(t)
         if not self.stop_on_alarm:
             return ()
-        self.stopped_at = t
-        return self._replay(t)[1]
+        self.run.halt()
+        return self._replay(self.run.halted_at)[1]
 
     def _replay(self, until: float) -> tuple[EventLog, tuple[ObstacleConfig, ...], Replay]:
         """The log up to `until`, the footprints of the AGVs stopped there, and its replay."""
@@ -97,10 +94,9 @@ class SharedFleet:
                 for k, pose in enumerate(poses) if pose is not None)
         return log, footprints, replay
 
-    def outcome(self, end_s: float) -> FleetOutcome:
-        """The fleet at the patrol's end `end_s` (or where it stopped)."""
-        self.advance(end_s)
-        until = self.run.env.now
+    def outcome(self) -> FleetOutcome:
+        """The fleet now, or where it stopped."""
+        until = self.run.env.now if self.stopped_at is None else self.stopped_at
         log, footprints, replay = self._replay(until)
         return FleetOutcome(
             layout=self.floor.source, agvs=self.config.agvs,
