@@ -1,6 +1,7 @@
 """Gas source search strategies on seeded random floors, with 95 % confidence intervals.
 
     python benchmarks/bench_search.py [--scenarios 100] [--noise 0.5 2.0] [--workers N]
+                                      [--strategies thesis plume_fit]
 
 Each scenario is a 10 x 10 m floor with 2-5 random boxes (sides 0.2-2 m) and a random leak in
 the free floor. The start and the working route (a loop near the walls) are the same in every
@@ -200,8 +201,11 @@ def main(argv=None) -> int:
                     help="sensor noise standard deviations, percent of full scale")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--seed", type=int, default=2024)
+    ap.add_argument("--strategies", nargs="+", choices=STRATEGIES.names(), default=None,
+                    help="measure only these (default: every registered strategy); one at a "
+                    "time keeps a run short on a busy machine")
     args = ap.parse_args(argv)
-    strategies = sorted(STRATEGIES)
+    strategies = sorted(args.strategies or STRATEGIES)
     noises = args.noise or [None]
     jobs = [(i, args.seed, s, z) for z in noises for i in range(args.scenarios)
             for s in strategies]
