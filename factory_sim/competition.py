@@ -13,7 +13,7 @@ import numpy as np
 from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import DelayConfig, LayoutConfig
 from factory_sim.config.robot import AgvConfig
-from factory_sim.config.shipped import load_agv, load_layout
+from factory_sim.config.shipped import agv_for_layout, load_layout
 from factory_sim.errors import FactorySimError
 from factory_sim.fleet.model import FloorModel, SeededGenerator
 from factory_sim.floor import Floor
@@ -111,6 +111,7 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
               routes: str = "router") -> RoundResult:
     """Run one competition round and score it. Arguments mirror `factory-sim round`.
 
+    Without `robot` the AGVs are the layout's own (its `robot:`), else the kit AGV.
     `routes="tables"` drives the AGVs along the firmware's route tables
     (`routes.table_router`) instead of the router's own search.
     """
@@ -124,7 +125,8 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
         else:
             source = "<layout>"
         floor = Floor(layout, source)
-    agv_cfg = robot if isinstance(robot, AgvConfig) else load_agv(robot)
+    agv_cfg = robot if isinstance(robot, AgvConfig) else agv_for_layout(floor.layout,
+                                                                          floor.source, robot)
     if start not in floor.starts:
         raise RoundError(f"--start: {start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")

@@ -12,7 +12,7 @@ from operator import itemgetter
 from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import SupplyConfig
 from factory_sim.config.robot import AgvConfig
-from factory_sim.config.shipped import load_agv, load_layout
+from factory_sim.config.shipped import agv_for_layout, load_layout
 from factory_sim.errors import FactorySimError
 from factory_sim.fleet.model import FloorModel
 from factory_sim.floor import Floor
@@ -52,7 +52,8 @@ def start_shift(floor: Floor, robot: AgvConfig | str | None, agvs: int, start: s
     if start not in floor.starts:
         raise ShiftError(f"--start: {start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")
-    agv_cfg = robot if isinstance(robot, AgvConfig) else load_agv(robot)
+    agv_cfg = (robot if isinstance(robot, AgvConfig)
+               else agv_for_layout(floor.layout, floor.source, robot, DEFAULT_AGV))
     types = (PartType.RAW, PartType.SEMI, PartType.PROCESSED)
     run = FloorModel(floor, agvs, agv_cfg, start, seed=seed, part_types=types,
                      dispatch=dispatch, traffic=traffic)
@@ -63,7 +64,7 @@ def start_shift(floor: Floor, robot: AgvConfig | str | None, agvs: int, start: s
 
 
 def run_shift(agvs: int = 20, hours: float = 8.0, seed: int = 0, layout=DEFAULT_LAYOUT,
-              robot: AgvConfig | str | None = DEFAULT_AGV, start: str = "sw",
+              robot: AgvConfig | str | None = None, start: str = "sw",
               dispatch: str = "nearest", traffic: str = "windows",
               floor: Floor | None = None, audit: bool = True) -> ShiftResult:
     """Run one shift. `audit=False` skips the event-log checks (collisions are then -1)."""

@@ -7,6 +7,7 @@ line_width_m: 0.05
 dock_standoff_m: 0.6
 processing: {kind: uniform, low_s: 20.0, high_s: 60.0}
 supply: {refill_s: 45.0, clear_s: 45.0}
+robot: factory_agv.yaml    # the AGV rounds and shifts drive here unless told another
 lines:
   - {name: aisle_y0, points: [[0, 0], [42, 0]]}
   - {name: aisle_y5, points: [[0, 5], [42, 5]]}

@@ -10,6 +10,7 @@ line_width_m: 0.05
 dock_standoff_m: 0.6
 processing: {kind: uniform, low_s: 20.0, high_s: 60.0}
 supply: {refill_s: 45.0, clear_s: 45.0}
+robot: factory_agv.yaml    # the AGV rounds and shifts drive here unless told another
 lines:
   - {name: aisle_y1.2, points: [[1.2, 1.2], [18.8, 1.2]]}
   - {name: aisle_y6, points: [[1.2, 6], [18.8, 6]]}

@@ -13,6 +13,7 @@ line_width_m: 0.030              # 2019-2022 lines [rules]
 # Where the robot stops when its microswitch touches a part: half the part depth (60 mm / 2)
 # plus the kit's tool offset (microswitch 0.08 m ahead of the axle) [derived].
 dock_standoff_m: 0.110
+robot: raf_lite_agv.yaml  # the kit AGV drives here unless a round is told another robot
 
 lines:                           # centrelines [svg]
   - {name: north, points: [[-0.740, 0.364], [0.739, 0.364]]}

@@ -26,7 +26,9 @@ def main() -> None:
            "name: factory grid 42 x 20 m", "sheet_m: [46.0, 26.0]", "line_width_m: 0.05",
            f"dock_standoff_m: {STANDOFF_M}",
            "processing: {kind: uniform, low_s: 20.0, high_s: 60.0}",
-           "supply: {refill_s: 45.0, clear_s: 45.0}", "lines:"]
+           "supply: {refill_s: 45.0, clear_s: 45.0}",
+           "robot: factory_agv.yaml    # the AGV rounds and shifts drive here unless told another",
+           "lines:"]
     for y in YS:
         out.append(f"  - {{name: aisle_y{y}, points: [{pt(XS[0], y)}, {pt(XS[-1], y)}]}}")
     for x in XS:

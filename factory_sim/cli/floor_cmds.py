@@ -57,7 +57,7 @@ def add_parsers(sub) -> None:
     r.add_argument("--rules", default="2019", choices=["2019", "2022"],
                    help="scoring rules (default 2019)")
     r.add_argument("--layout", help="layout YAML (default: the shipped field)")
-    r.add_argument("--robot", help="AGV YAML (default: the kit AGV)")
+    r.add_argument("--robot", help="AGV YAML (default: the layout's own, else the kit AGV)")
     r.add_argument("--machine-delay", type=str, help="0, fixed:S, uniform:LO,HI or exp:MEAN")
     r.add_argument("--firmware", metavar="host|avr",
                    help="drive the kit robot with its firmware in the loop: host (the host "
@@ -74,8 +74,8 @@ def add_parsers(sub) -> None:
                        "throughput, utilisation and waiting per AGV.")
     s.add_argument("--layout", default=shift.DEFAULT_LAYOUT, help="layout YAML "
                    f"(default: {shift.DEFAULT_LAYOUT})")
-    s.add_argument("--robot", default=shift.DEFAULT_AGV, help="AGV YAML "
-                   f"(default: {shift.DEFAULT_AGV})")
+    s.add_argument("--robot", help="AGV YAML (default: the layout's own, else "
+                   f"{shift.DEFAULT_AGV})")
     s.add_argument("--hours", type=hours, default=8.0, help="shift length (default 8)")
     s.add_argument("--start", default="sw", help="depot the AGVs start from (default sw)")
     _fleet_options(s, default_agvs=20, plot_help="write a PNG of the shift")

@@ -108,7 +108,12 @@ class SupplyConfig:
 
 @dataclass(frozen=True)
 class LayoutConfig:
-    """A whole floor: lines, places, machines, walls, start areas."""
+    """A whole floor: lines, places, machines, walls, start areas.
+
+    `robot` names the AGV file the floor is drawn for (a file beside the layout, or a shipped
+    robot by its bare name): rounds and shifts drive it unless told another robot, so a kit-sized
+    field is not driven by a pallet carrier, nor a factory floor by the kit, by accident.
+    """
 
     name: str
     lines: tuple[LineConfig, ...] = field(metadata={"max_len": "MAX_LAYOUT_LINES"})
@@ -122,6 +127,7 @@ class LayoutConfig:
     processing: DelayConfig = DelayConfig()
     walls: tuple[WallConfig, ...] = field(default=(), metadata={"max_len": "MAX_WALLS"})
     supply: SupplyConfig | None = None
+    robot: str | None = None
 
     def validate(self) -> None:
         if not self.lines:

@@ -79,6 +79,21 @@ def load_agv(path: str | Path | None = None) -> AgvConfig:
     return _load_agv(str(p), stat and (stat.st_mtime_ns, stat.st_size))
 
 
+def agv_for_layout(layout: LayoutConfig, source: str, robot: str | Path | None = None,
+                   default: str = DEFAULT_AGV) -> AgvConfig:
+    """The AGV to drive on `layout` (read from `source`): `robot` when given, else the one the
+    layout names in `robot:` (beside the layout first, then among the shipped robots), else
+    `default`."""
+    if robot is None and layout.robot is not None:
+        beside = Path(source).parent / layout.robot
+        bare = Path(layout.robot).name == layout.robot
+        robot = beside if beside.is_file() else shipped_path("robots", layout.robot)
+        if not robot.is_file() or (robot != beside and not bare):
+            raise ConfigError(f"robot: {layout.robot!r} is neither a file beside this layout "
+                              "nor a shipped robot", file=source, field="robot")
+    return load_agv(default if robot is None else robot)
+
+
 @lru_cache(maxsize=64)
 def _load_agv(path: str, version: tuple[int, int] | None) -> AgvConfig:
     """Kept by path and the file's (mtime, size), so an edited robot file is read anew: a
@@ -102,4 +117,5 @@ def load_amr(path: str | Path | None = None) -> AmrConfig:
     return _load(AmrConfig, Path(amr_file(path)))
 
 
-__all__ = ["ConfigError", "load_agv", "load_amr", "load_layout", "load_scenario", "shipped_path"]
+__all__ = ["ConfigError", "agv_for_layout", "load_agv", "load_amr", "load_layout",
+           "load_scenario", "shipped_path"]
