@@ -18,8 +18,9 @@ routes:
 fixed:
   layout: patrol_factory.yaml
   leak_time: 20
-  search: gradient
   max_time: 300
+  # no `search:`: the runs search with the default strategy (DEFAULT_STRATEGY in
+  # factory_sim/search/__init__.py), as `factory-sim patrol` does
 grid:
   route: [figure_of_eight, outer_loop]
   leak: [[1.5, 1.2], [7.0, 1.2], [12.0, 1.2], [18.5, 1.2],

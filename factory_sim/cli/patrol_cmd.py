@@ -10,7 +10,7 @@ from factory_sim.config.shipped import amr_file, load_amr, load_scenario
 from factory_sim.missions.navigate import robot_radius_m
 from factory_sim.missions.patrol import check_leak, run_patrol
 from factory_sim.planning import PLANNERS
-from factory_sim.search import STRATEGIES
+from factory_sim.search import DEFAULT_STRATEGY, STRATEGIES
 
 from .common import (
     UsageError,
@@ -46,9 +46,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--threshold", metavar="Z",
                    help="detection threshold on the 0-100 scale (default: the scenario's)")
     p.add_argument("--planner", default="wastar", choices=PLANNERS.names())
-    p.add_argument("--search", default="thesis", metavar="NAME|all",
+    p.add_argument("--search", default=DEFAULT_STRATEGY, metavar="NAME|all",
                    help=f"search strategy: {', '.join(STRATEGIES.names())} or all "
-                   "(default: thesis)")
+                   f"(default: {DEFAULT_STRATEGY})")
     p.add_argument("--max-time", metavar="S", default="600",
                    help="simulated time cap in seconds (default 600)")
     p.add_argument("--keep-agvs-working", action="store_true",

@@ -13,7 +13,7 @@ from factory_sim.config.scenario import threshold_problem
 from factory_sim.config.shipped import load_amr, load_scenario
 from factory_sim.missions.patrol import check_leak
 from factory_sim.planning import PLANNERS
-from factory_sim.search import STRATEGIES
+from factory_sim.search import DEFAULT_STRATEGY, STRATEGIES
 
 from .common import UsageError, bounded_int, parse_xy, seed
 from .patrol_cmd import DEFAULT_PATROL
@@ -45,7 +45,8 @@ def add_parsers(sub) -> None:
     p.add_argument("--threshold", metavar="Z", type=float,
                    help="detection threshold on the 0-100 scale (default: the scenario's)")
     p.add_argument("--planner", default="wastar", choices=PLANNERS.names())
-    p.add_argument("--search", default="thesis", choices=STRATEGIES.names())
+    p.add_argument("--search", default=DEFAULT_STRATEGY, choices=STRATEGIES.names(),
+                   help=f"search strategy (default: {DEFAULT_STRATEGY})")
     p.add_argument("--speed", metavar="F", type=float, default=1.0,
                    help="real-time factor to start at (default 1)")
     p.add_argument("--seed", type=seed, default=0, help="seed of the run's random numbers")

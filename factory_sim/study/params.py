@@ -16,7 +16,7 @@ from factory_sim.fleet.traffic import TRAFFIC_POLICIES
 from factory_sim.limits import MAX_AGVS, MAX_HOURS
 from factory_sim.planning import PLANNERS
 from factory_sim.registry import Registry
-from factory_sim.search import STRATEGIES
+from factory_sim.search import DEFAULT_STRATEGY, STRATEGIES
 
 Point = tuple[float, float]
 #: the longest patrol a study runs, and the latest its leak starts: a day (seconds)
@@ -82,7 +82,7 @@ class PatrolParams:
     leak_time: float | None = field(default=None, metadata={"min": 0, "max": MAX_PATROL_S})
     threshold: float | None = field(default=None, metadata={"gt": 0, "max": 100})
     planner: str = "wastar"
-    search: str = "thesis"
+    search: str = DEFAULT_STRATEGY
     max_time: float = field(default=600.0, metadata={"gt": 0, "max": MAX_PATROL_S})
     route: str | None = None
     noise_scale: float = field(default=1.0, metadata={"min": 0, "max": MAX_NOISE_SCALE})
