@@ -82,6 +82,15 @@ def bound_problem(value: int | float, meta: Mapping[str, Any]) -> str | None:
     return None
 
 
+def describe_bounds(meta: Mapping[str, Any]) -> str:
+    """The bounds of a field's metadata in words (">= 0.001 s, <= 1.0 s"), as `bound_problem`
+    states them; "" for a field without bounds. For the generated reference pages."""
+    unit = meta.get("unit", "")
+    text = ", ".join(f"{sign} {_show(meta[key], unit)}" for key, _, sign in _BOUNDS
+                     if key in meta)
+    return f"{text} ({meta['why']})" if text and "why" in meta else text
+
+
 def _show(value: int | float, unit: str) -> str:
     """A number for a message: with its unit, unless it is NaN or infinite; a huge integer by
     its length, so the message stays one readable line."""

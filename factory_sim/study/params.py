@@ -34,7 +34,7 @@ class RoundParams:
 
     round: int = field(default=3, metadata={"min": 1, "max": 3})
     boxes: str | None = None
-    agvs: int = field(default=1, metadata={"min": 1, "max": MAX_AGVS})
+    agvs: int = field(default=1, metadata={"min": 1, "max": MAX_AGVS, "unit": "AGVs"})
     start: Literal["sw", "ne"] = "sw"
     rules: Literal["2019", "2022"] = "2019"
     dispatch: str = "nearest"
@@ -57,8 +57,8 @@ class RoundParams:
 class ShiftParams:
     """A fleet working a large floor for hours."""
 
-    agvs: int = field(default=20, metadata={"min": 1, "max": MAX_AGVS})
-    hours: float = field(default=8.0, metadata={"gt": 0, "max": MAX_HOURS})
+    agvs: int = field(default=20, metadata={"min": 1, "max": MAX_AGVS, "unit": "AGVs"})
+    hours: float = field(default=8.0, metadata={"gt": 0, "max": MAX_HOURS, "unit": "h"})
     start: str = "sw"
     dispatch: str = "nearest"
     traffic: str = "windows"
@@ -79,11 +79,12 @@ class PatrolParams:
     layout: str = "patrol_factory.yaml"
     robot: str = DEFAULT_AMR
     leak: Point | None = None
-    leak_time: float | None = field(default=None, metadata={"min": 0, "max": MAX_PATROL_S})
+    leak_time: float | None = field(default=None, metadata={"min": 0, "max": MAX_PATROL_S,
+                                                             "unit": "s"})
     threshold: float | None = field(default=None, metadata={"gt": 0, "max": 100})
     planner: str = "wastar"
     search: str = DEFAULT_STRATEGY
-    max_time: float = field(default=600.0, metadata={"gt": 0, "max": MAX_PATROL_S})
+    max_time: float = field(default=600.0, metadata={"gt": 0, "max": MAX_PATROL_S, "unit": "s"})
     route: str | None = None
     noise_scale: float = field(default=1.0, metadata={"min": 0, "max": MAX_NOISE_SCALE})
 

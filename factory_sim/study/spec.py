@@ -103,7 +103,7 @@ def load_study(path: str | Path, seed: int | None = None) -> Study:
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise ConfigError(f"unknown key {key!r}{hint}", file=file, line=tree.lines[key],
                               field=str(key))
-    head = build(_Header, _submap(tree, HEADER_KEYS))
+    head = build(StudyHeader, _submap(tree, HEADER_KEYS))
     if seed is not None:
         head = dataclasses.replace(head, seed=seed)
     values = _Values(head.kind, file, Path(file).parent, head.routes,
@@ -168,7 +168,9 @@ def _digest(path: str, _mtime_ns: int, _size: int) -> str:
 
 
 @dataclass(frozen=True)
-class _Header:
+class StudyHeader:
+    """A study file's top-level keys other than `fixed`, `grid` and `samples`."""
+
     kind: str
     name: str = ""
     description: str = ""
