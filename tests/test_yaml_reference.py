@@ -3,6 +3,7 @@ enforces."""
 
 import dataclasses
 import math
+from pathlib import Path
 
 import pytest
 
@@ -10,8 +11,11 @@ from factory_sim.config.build import bound_problem, describe_bounds
 from factory_sim.yaml_reference import PAGES, _sections, main, pages, stale
 
 
+COMMITTED = Path(__file__).resolve().parents[1] / "docs" / "reference"
+
+
 def test_the_committed_pages_are_what_the_generator_writes_now():
-    assert stale() == [], "run: python -m factory_sim.yaml_reference"
+    assert stale(COMMITTED) == [], "run: python -m factory_sim.yaml_reference"
 
 
 def test_check_names_a_stale_page_and_fails(tmp_path, capsys):
