@@ -20,7 +20,8 @@ the same seed, until it declares the source or the time cap passes. Per strategy
 `--noise` repeats everything with each sensor's noise standard deviation (percent of full
 scale) set to each value given; without it the shipped sensors are used.
 Targets: the thesis strategy works as described (success rate >= 80 %); a stronger strategy
-(gradient, plume_fit) beats it on success rate and on path length (lower mean path ratio).
+(gradient, plume_fit) beats it on success rate and on path length (lower mean path ratio); the
+default strategy (`DEFAULT_STRATEGY`) succeeds at least as often as every other.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ from factory_sim.missions.navigate import robot_radius_m
 from factory_sim.missions.patrol import load_gas_array, run_patrol
 from factory_sim.planning import astar
 from factory_sim.robot import spline_route
-from factory_sim.search import STRATEGIES
+from factory_sim.search import DEFAULT_STRATEGY, STRATEGIES
 from factory_sim.search.harness import is_success
 from factory_sim.study.stats import format_interval, t_interval, wilson
 from factory_sim.world import scenario_grid
@@ -167,6 +168,11 @@ def report(noise, summary: dict[str, dict]) -> None:
         fmt = format_interval
         print(f"{name:<10} {s['n']:>4} {s['detected']:>9}  {fmt(s['success'], 1, 100):<22} "
               f"{fmt(s['find_s'], 1):<24} {fmt(s['ratio']):<20} {fmt(s['error']):<20}")
+    if DEFAULT_STRATEGY in summary and len(summary) > 1:
+        rate = summary[DEFAULT_STRATEGY]["success"][0]
+        best = max(s["success"][0] for s in summary.values())
+        print(f"target: the default strategy ({DEFAULT_STRATEGY}) succeeds most often: "
+              f"{'MET' if rate >= best else 'NOT MET'} ({rate:.0%}, best {best:.0%})")
     if "thesis" not in summary:
         return
     thesis = summary["thesis"]
