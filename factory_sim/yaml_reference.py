@@ -46,6 +46,13 @@ NAMED: dict[str, Registry] = {"search": STRATEGIES, "planner": PLANNERS,
                               "kind": PARAMS}
 
 
+def _study_example() -> str:
+    """The example study in `study.spec`'s docstring, as an indented Markdown code block, so
+    the page shows the example the code documents itself with."""
+    example = spec.__doc__.split("```yaml\n", 1)[1].split("```", 1)[0]
+    return "\n".join(f"    {line}".rstrip() for line in example.splitlines())
+
+
 @dataclass(frozen=True)
 class Page:
     """One kind of file: its page's name, title and opening paragraph, and its schemas: the
@@ -97,9 +104,7 @@ PAGES = (
          "`{choice: [...]}` or, for a patrol's leak, `free_floor`) over the parameters of its "
          "`kind`, one table each below. `layout` and `robot` are found beside the study file "
          "first, then among the shipped files. From `factory_sim/study/spec.py`:\n\n"
-         + "\n".join(("    " + line).rstrip()
-                     for line in spec.__doc__.split("```yaml\n", 1)[1].split("```", 1)[0]
-                     .splitlines()),
+         + _study_example(),
          (("header", spec.StudyHeader),
           *((f"`kind: {kind}` parameters", PARAMS.get(kind)) for kind in PARAMS.names()))),
 )

@@ -10,7 +10,6 @@ import pytest
 from factory_sim.config.build import bound_problem, describe_bounds
 from factory_sim.yaml_reference import PAGES, _sections, main, pages, stale
 
-
 COMMITTED = Path(__file__).resolve().parents[1] / "docs" / "reference"
 
 
