@@ -156,9 +156,9 @@ def test_stopped_agvs_are_obstacles_the_search_sees_and_goes_round():
     the AMR never touches a stopped AGV; without the fleet the same search drives through."""
     scenario, source = load_scenario("patrol_factory.yaml")
     amr = load_amr()
-    seen = run_patrol(scenario, amr, seed=6, max_time_s=300.0, source=source)
+    seen = run_patrol(scenario, amr, seed=6, max_time_s=300.0, search="thesis", source=source)
     alone = run_patrol(dataclasses.replace(scenario, fleet=None), amr, seed=6,
-                       max_time_s=300.0, source=source)
+                       max_time_s=300.0, search="thesis", source=source)
     bodies = seen.fleet.footprints
     assert len(bodies) == sum(p is not None for p in seen.fleet.positions) > 0
     checker = FootprintChecker(add_obstacles_to(pymunk.Space(), bodies), amr)

@@ -32,6 +32,7 @@ from factory_sim.missions.working_route import SPACING_M
 from factory_sim.robot import spline_route
 from factory_sim.robot.lidar import Scan
 from factory_sim.robot.route import worst_span_m
+from factory_sim.search import DEFAULT_STRATEGY
 from factory_sim.world.footprint import FootprintChecker
 from factory_sim.world.plume import Leak, field_at
 from factory_sim.world.space import scenario_space
@@ -60,7 +61,7 @@ class PatrolSession:
 
     def __init__(self, scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
                  threshold: float | None = None, planner: str = "wastar",
-                 search: str = "thesis", seed: int = 0, settle_s: float = SETTLE_S,
+                 search: str = DEFAULT_STRATEGY, seed: int = 0, settle_s: float = SETTLE_S,
                  plume: PlumeConfig | None = None, gas: GasArrayConfig | None = None,
                  lidar: LidarConfig | None = None) -> None:
         self.scenario, self.amr = scenario, amr

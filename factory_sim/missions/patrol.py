@@ -37,7 +37,7 @@ from factory_sim.robot import PointFollower, spline_route
 from factory_sim.robot.body import AmrBody
 from factory_sim.robot.lidar import Lidar, Scan
 from factory_sim.robot.loop import STOP, ControlLoop
-from factory_sim.search import STRATEGIES, make_strategy
+from factory_sim.search import DEFAULT_STRATEGY, STRATEGIES, make_strategy
 from factory_sim.search.harness import is_success
 from factory_sim.world.plume import Leak, make_plume
 from factory_sim.world.raycast import obstacle_segments, segments_of
@@ -190,7 +190,7 @@ class PatrolModel:
     def __init__(self, scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
                  leak_time_s: float | None = None, threshold: float | None = None,
                  route: Sequence | None = None, loop_route: bool = True,
-                 planner: str = "wastar", search="thesis", seed: int | None = None,
+                 planner: str = "wastar", search=DEFAULT_STRATEGY, seed: int | None = None,
                  rng: np.random.Generator | None = None, env: simpy.Environment | None = None,
                  max_time_s: float | None = 600.0, settle_s: float = SETTLE_S,
                  plume: PlumeConfig | None = None, gas: GasArrayConfig | None = None,
@@ -426,7 +426,7 @@ class PatrolModel:
 
 def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
                leak_time_s: float | None = None, threshold: float | None = None,
-               planner: str = "wastar", search: str = "thesis", seed: int = 0,
+               planner: str = "wastar", search: str = DEFAULT_STRATEGY, seed: int = 0,
                max_time_s: float = 600.0, settle_s: float = SETTLE_S,
                plume: PlumeConfig | None = None,
                gas: GasArrayConfig | None = None, lidar: LidarConfig | None = None,
