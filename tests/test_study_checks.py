@@ -146,6 +146,7 @@ def test_an_unreachable_scheduler_leaves_a_folders_plan_as_it_was(tmp_path, caps
     path = write(tmp_path, SHIFTS)
     out = tmp_path / "out"
     assert main(["study", str(path), "-o", str(out)]) == 0
+    capsys.readouterr()
     seeds = plan_seeds(out)
 
     def refuse(*args, **kwargs):
@@ -168,7 +169,7 @@ def test_another_seed_into_a_folder_says_the_earlier_runs_are_kept_but_not_repor
     assert main(["study", str(path), "-o", out]) == 0
     assert "note" not in capsys.readouterr().err
     seed7 = plan_seeds(tmp_path / "out")
-    assert main(["study", str(path), "-o", out, "--seed", "8", "--json"]) == 0
+    assert main(["study", str(path), "-o", out, "--seed", "8", "--json", "--quiet"]) == 0
     captured = capsys.readouterr()
     assert json.loads(captured.out)["ran"] == 2
     note = captured.err.strip()

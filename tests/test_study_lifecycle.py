@@ -125,7 +125,7 @@ def interrupt_repeatedly(study_file: Path, out: Path, signals: list[int], seed: 
     plans or forks), half the time once it has stored a run of this attempt (workers busy).
     Checks after each: no process left, the folder free at once, the store sound."""
     command = [sys.executable, "-m", "factory_sim.cli", "study", str(study_file), "-o", str(out),
-               "--workers", "2"]
+               "--workers", "2", "--quiet"]
     try:
         return _interrupt(command, out, signals, random.Random(seed))
     finally:   # whatever failed, leave no process of this test behind

@@ -1,11 +1,8 @@
-"""What every sub-command shares: one-line usage errors, argument parsers, atomic writes and a
-progress bar."""
+"""What every sub-command shares: one-line usage errors, argument parsers and atomic writes."""
 
 from __future__ import annotations
 
 import argparse
-import sys
-import time
 from pathlib import Path
 
 from factory_sim.config.build import bound_problem
@@ -79,6 +76,12 @@ def check_steps(duration_s: float, period_s: float, option: str) -> None:
                          f"{MAX_CONTROL_STEPS:,}")
 
 
+def any_case(text: str, names) -> str:
+    """The name among `names` that `text` writes in any case (`NE` for `ne`); `text` itself if
+    none, for the option's own check to refuse."""
+    return next((n for n in names if n.lower() == text.lower()), text)
+
+
 def count(n: int, noun: str) -> str:
     """'1 AGV', '3 AGVs': a number and its noun, in the plural unless it is one."""
     return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
@@ -143,26 +146,3 @@ def add_common_options(parser, plot_help: str) -> None:
                         help="seed of the run's random numbers (default 0)")
     parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
     parser.add_argument("--plot", metavar="FILE.png", help=plot_help)
-
-
-def progress_bar(label: str):
-    """A one-line progress bar with the time left on stderr for long work, or None when stderr
-    is not a terminal. The time left is estimated from the rate since the first call, so work
-    done before (a resumed study's stored runs) does not count as fast progress."""
-    if not sys.stderr.isatty():
-        return None
-    first: list[tuple[float, int]] = []
-
-    def show(done: int, total: int) -> None:
-        now = time.monotonic()
-        if not first:
-            first.append((now, done))
-        (t0, done0), eta = first[0], ""
-        if done > done0 and done < total:
-            left = (now - t0) / (done - done0) * (total - done)
-            eta = f" {int(left // 60)}:{int(left % 60):02d} left"
-        filled = 30 * done // max(total, 1)
-        end = "\n" if done >= total else ""
-        print(f"\r{label} [{'#' * filled}{'.' * (30 - filled)}] {done}/{total}{eta}\033[K",
-              end=end, file=sys.stderr, flush=True)
-    return show

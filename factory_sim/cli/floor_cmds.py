@@ -24,9 +24,9 @@ from .common import (
     hours,
     number,
     output,
-    progress_bar,
     write_atomic,
 )
+from .progress import add_quiet_option, progress_bar
 
 
 def parse_delay(spec: str) -> DelayConfig:
@@ -67,6 +67,7 @@ def add_parsers(sub) -> None:
                    "the firmware's route tables (factory-sim export-routes)")
     r.add_argument("--animate", metavar="FILE.gif",
                    help="write an animated GIF of the round (round all: FILE_r1.gif ...)")
+    add_quiet_option(r)
     _fleet_options(r, default_agvs=1,
                    plot_help="write a PNG of the round (round all: FILE_r1.png ... FILE_r3.png)")
     s = sub.add_parser("shift", help="a fleet working a large floor for hours",
@@ -138,7 +139,8 @@ def cmd_round(args) -> int:
             if len(results) > 1:
                 path = path.with_name(f"{path.stem}_r{r.round}{path.suffix}")
             animate_run(r.event_log, floor, path, title=f"Round {r.round} {r.boxes}, "
-                        f"{r.agvs} AGV", progress=progress_bar(f"animating {path.name}"))
+                        f"{r.agvs} AGV", progress=progress_bar(f"animating {path.name}",
+                                                                  args.quiet))
     # a firmware link that was lost or closed: its rounds are kept above, the run failed
     return 1 if args.firmware is not None and any("reason" in r.firmware for r in results) else 0
 

@@ -23,8 +23,8 @@ from .common import (
     number,
     output,
     parse_xy,
-    progress_bar,
 )
+from .progress import add_quiet_option, progress_bar
 
 #: a heuristic weight: 1 is A*, and beyond a million the search is greedy in all but name
 WEIGHT = {"min": 1.0, "max": 1e6, "unit": ""}
@@ -72,6 +72,7 @@ def add_parsers(sub) -> None:
     b.add_argument("--robot", help="AMR YAML (default: thesis_amr.yaml)")
     b.add_argument("--json", action="store_true", help="one JSON object on stdout")
     b.add_argument("--plot", metavar="FILE.png", help="one PNG per scenario: FILE_<scenario>.png")
+    add_quiet_option(b)
     b.set_defaults(run=cmd_bench)
 
 
@@ -195,7 +196,7 @@ def cmd_bench(args) -> int:
     for name, scenario in loaded:
         check_map_budget(scenario, name, robot_radius_m(amr), amr_file(args.robot))
     rows = planner_bench.bench(loaded, amr, runs=args.runs,
-                               progress=progress_bar("planning and driving"))
+                               progress=progress_bar("planning and driving", args.quiet))
     if args.json:
         print(json.dumps({"rows": [r.to_dict() for r in rows]}))
     else:

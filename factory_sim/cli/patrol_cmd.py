@@ -15,6 +15,7 @@ from factory_sim.search import STRATEGIES
 from .common import (
     UsageError,
     add_common_options,
+    any_case,
     check_map_budget,
     check_steps,
     count,
@@ -23,6 +24,7 @@ from .common import (
     parse_xy,
     write_atomic,
 )
+from .progress import add_quiet_option, progress_bar
 
 DEFAULT_PATROL = "patrol_factory.yaml"
 #: the longest patrol: a day of simulated time
@@ -47,8 +49,8 @@ def add_parsers(sub) -> None:
                    help="detection threshold on the 0-100 scale (default: the scenario's)")
     p.add_argument("--planner", default="wastar", choices=PLANNERS.names())
     p.add_argument("--search", default="thesis", metavar="NAME|all",
-                   help=f"search strategy: {', '.join(STRATEGIES.names())} or all "
-                   "(default: thesis)")
+                   help=f"search strategy: {', '.join(STRATEGIES.names())} or all, in any "
+                   "case (default: thesis)")
     p.add_argument("--max-time", metavar="S", default="600",
                    help="simulated time cap in seconds (default 600)")
     p.add_argument("--keep-agvs-working", action="store_true",
@@ -57,6 +59,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--trace", metavar="FILE.csv",
                    help="write the time series (pose, raw and filtered readings, state)")
     add_common_options(p, "write a PNG of the floor, the gas field, the route and the path")
+    add_quiet_option(p)
     p.set_defaults(run=cmd_patrol)
 
 
@@ -68,6 +71,7 @@ def cmd_patrol(args) -> int:
     leak_time = None if args.leak_time is None else number(args.leak_time, LEAK_TIME,
                                                            "--leak-time")
     max_time = number(args.max_time, MAX_TIME, "--max-time")
+    args.search = any_case(args.search, [*STRATEGIES.names(), "all"])
     if args.search != "all" and args.search not in STRATEGIES:
         raise UsageError(f"--search: unknown strategy {args.search!r}; choose from "
                          f"{', '.join(STRATEGIES.names())} or all")
@@ -77,12 +81,20 @@ def cmd_patrol(args) -> int:
     amr = load_amr(args.robot)
     check_map_budget(scenario, source, robot_radius_m(amr), amr_file(args.robot))
     check_steps(max_time, amr.controller.period_s, "--max-time")
-    results = run_patrol(scenario, amr, leak=leak, leak_time_s=leak_time,
-                         threshold=threshold, planner=args.planner, search=args.search,
-                         seed=args.seed, max_time_s=max_time,
-                         stop_agvs=False if args.keep_agvs_working else None, source=source)
-    many = isinstance(results, list)
-    runs = results if many else [results]
+    many = args.search == "all"
+    names = sorted(STRATEGIES) if many else [args.search]
+    progress = progress_bar("patrol, every search strategy", args.quiet) if many else None
+    runs = []
+    for name in names:   # one by one here, so that progress shows between them
+        if progress is not None:
+            progress(len(runs), len(names))
+        runs.append(run_patrol(scenario, amr, leak=leak, leak_time_s=leak_time,
+                               threshold=threshold, planner=args.planner, search=name,
+                               seed=args.seed, max_time_s=max_time,
+                               stop_agvs=False if args.keep_agvs_working else None,
+                               source=source))
+    if progress is not None:
+        progress(len(runs), len(names))
     if args.json:
         print(json.dumps({"results": [r.to_dict() for r in runs]} if many
                          else runs[0].to_dict()))

@@ -16,7 +16,8 @@ from factory_sim.study.execute import WorkerLost, check_backend
 from factory_sim.study.report import fleet_knees, summarise, table, write_csvs
 from factory_sim.study.store import STORE_NAME
 
-from .common import bounded_int, progress_bar
+from .common import bounded_int
+from .progress import add_quiet_option, progress_bar
 
 #: the signals that stop a study as Ctrl-C does
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
@@ -42,6 +43,7 @@ def add_parsers(sub) -> None:
                    help="replace the study file's seed (another replicate of the whole study)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object on stdout: runs planned, stored before, run, failed")
+    add_quiet_option(p)
     p.set_defaults(run=cmd_study)
 
     r = sub.add_parser("report", help="summarise a study's result folder: table, CSV, PNG plots",
@@ -79,7 +81,7 @@ def cmd_study(args) -> int:
                   f"in {args.output}")
         return 0
     with ResultStore(args.output) as store, _stopped_by_signals():
-        bar = progress_bar(f"{study.name}")
+        bar = progress_bar(study.name, args.quiet)
         try:
             progress = run_study(study, store, workers=args.workers, dask=args.dask,
                                  progress=bar, notice=_note)
@@ -105,7 +107,7 @@ def _say_stored(store: ResultStore, study, bar, how: str) -> None:
     """One line for a study that ended early: why, and how many of its runs are stored."""
     done = len(store.finished_keys() & set(study.keys))
     if bar is not None:
-        print(file=sys.stderr)   # end the progress bar's line
+        bar.break_line()
     print(f"factory-sim: {how} with {done} of {len(study.runs)} runs stored; run the same "
           "command again to finish", file=sys.stderr)
 
