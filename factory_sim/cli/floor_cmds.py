@@ -19,6 +19,7 @@ from .common import (
     MAX_AGVS,
     UsageError,
     add_common_options,
+    any_case,
     bounded_int,
     count,
     hours,
@@ -32,14 +33,19 @@ from .progress import add_quiet_option, progress_bar
 def parse_delay(spec: str) -> DelayConfig:
     """'3' or 'fixed:3', 'uniform:2,8', 'exp:5' -> a processing delay."""
     kind, _, args = spec.partition(":") if ":" in spec else ("fixed", "", spec)
+    texts = [x.strip() for x in args.split(",")]
     try:
-        values = [number(x, metadata_of(DelayConfig, "s"), "a delay") for x in args.split(",")]
+        values = [number(x, metadata_of(DelayConfig, "s"), "a delay") for x in texts]
     except UsageError as err:
         raise UsageError(f"--machine-delay: {spec!r}: {err} (e.g. 0, fixed:3, uniform:2,8, "
                          "exp:5)") from None
     if kind == "fixed" and len(values) == 1:
         return DelayConfig("fixed", s=values[0])
-    if kind == "uniform" and len(values) == 2 and values[0] <= values[1]:
+    if kind == "uniform" and len(values) == 2:
+        if values[0] > values[1]:
+            raise UsageError(f"--machine-delay: {spec!r}: the low end {texts[0]} s is above the "
+                             f"high end {texts[1]} s (write uniform:LOW,HIGH: "
+                             f"uniform:{texts[1]},{texts[0]})")
         return DelayConfig("uniform", low_s=values[0], high_s=values[1])
     if kind in ("exp", "exponential") and len(values) == 1:
         return DelayConfig("exponential", s=values[0])
@@ -47,12 +53,23 @@ def parse_delay(spec: str) -> DelayConfig:
                      "exp:5)")
 
 
+def delay_spec(cfg: DelayConfig) -> str:
+    """A delay as `--machine-delay` writes it, so a round's footer says how to run it again
+    (to the last digit: `2`, `2.5`, `0.1`)."""
+    def exact(x: float) -> str:
+        return str(int(x)) if float(x).is_integer() else repr(float(x))
+    if cfg.kind == "uniform":
+        return f"uniform:{exact(cfg.low_s)},{exact(cfg.high_s)}"
+    return f"{'exp' if cfg.kind == 'exponential' else 'fixed'}:{exact(cfg.s)}"
+
+
 def add_parsers(sub) -> None:
     """The `round` and `shift` sub-commands."""
     r = sub.add_parser("round", help="a Robot@Factory Lite competition round",
                        description="Run competition rounds 1-3 on the Robot@Factory Lite field.")
     r.add_argument("round", help="1, 2, 3 or all")
-    r.add_argument("--boxes", help="types in incoming slots 1-4: R raw, G semi, B processed")
+    r.add_argument("--boxes",
+                   help="types in incoming slots 1-4: R raw, G semi, B processed (any case)")
     r.add_argument("--start", default="sw", help="start area: sw or ne (default sw)")
     r.add_argument("--rules", default="2019", choices=["2019", "2022"],
                    help="scoring rules (default 2019)")
@@ -106,6 +123,9 @@ def cmd_round(args) -> int:
         raise UsageError("--boxes: give a round number; each round allows different parts")
     layout, source = load_layout(args.layout)
     floor = Floor(layout, source)
+    args.start = any_case(args.start, floor.starts)
+    if args.boxes is not None:
+        args.boxes = args.boxes.upper()
     delay = parse_delay(args.machine_delay) if args.machine_delay else None
     if args.firmware is not None:
         results = _rounds_in_the_loop(args, rounds, floor, delay)
@@ -118,7 +138,8 @@ def cmd_round(args) -> int:
             "rounds": [r.to_dict() for r in results]}
         print(json.dumps(out))
     else:
-        print(round_table(results, thesis_field=Path(source).name == DEFAULT_LAYOUT))
+        print(round_table(results, thesis_field=Path(source).name == DEFAULT_LAYOUT,
+                          policies=_policies(args, delay or floor.layout.processing)))
     if args.events:
         lines = [json.dumps({"round": r.round, **e}) for r in results for e in r.event_log]
         write_atomic(args.events, "\n".join(lines) + "\n")
@@ -186,6 +207,7 @@ def cmd_shift(args) -> int:
     output(args.events, None, "--events")
     layout, source = load_layout(args.layout)
     floor = Floor(layout, source)
+    args.start = any_case(args.start, floor.starts)
     result = shift.run_shift(args.agvs, args.hours, args.seed, robot=args.robot,
                              start=args.start, dispatch=args.dispatch, traffic=args.traffic,
                              floor=floor)
@@ -207,6 +229,13 @@ def cmd_shift(args) -> int:
     return 0
 
 
+def _policies(args, delay: DelayConfig) -> str:
+    """What a round ran under beyond its rules, start and seed, as the options write it."""
+    played = (f"firmware {args.firmware}" if args.firmware is not None else
+              f"dispatch {args.dispatch}, traffic {args.traffic}, routes {args.routes}")
+    return f"machine delay {delay_spec(delay)}, {played}"
+
+
 def _round_number(text: str) -> int:
     if text not in ("1", "2", "3"):
         raise UsageError(f"round: {text!r} is not a round (use 1, 2, 3 or all)")
@@ -217,9 +246,10 @@ def _clock(t: float) -> str:
     return f"{int(t // 60)}:{t % 60:05.2f}"
 
 
-def round_table(results, thesis_field: bool = True) -> str:
+def round_table(results, thesis_field: bool = True, policies: str = "") -> str:
     """A table like the thesis' Table 6.1; on the thesis' field, with its real-field times
-    beside ours."""
+    beside ours. The footer names the rules, start, seed and `policies`, so that two saved
+    tables say how they differ."""
     width = max(7, *(len(r.boxes) + 2 for r in results))
     thesis = f"{'Thesis best':<13}" if thesis_field else ""
     rows = [f"{'Round':<6}{'Boxes':<{width}}{'AGVs':<5}{'Score':<8}{'Time':<10}{thesis}"
@@ -232,6 +262,7 @@ def round_table(results, thesis_field: bool = True) -> str:
                     f"{r.collisions}/{r.deadlocks}")
     first = results[0]
     rows.append(f"rules {first.rules}, start {first.start}, seed {first.seed}"
-                + ("; thesis best: one AGV on the real field, FNR 2019 (Table 6.1)"
-                   if thesis_field else ""))
+                + (f", {policies}" if policies else ""))
+    if thesis_field:
+        rows.append("thesis best: one AGV on the real field, FNR 2019 (Table 6.1)")
     return "\n".join(rows)

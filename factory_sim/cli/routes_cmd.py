@@ -8,7 +8,7 @@ from factory_sim.config.shipped import load_agv, load_layout
 from factory_sim.floor import Floor
 from factory_sim.routes import FORMATS, build_tables, check_tables, export
 
-from .common import UsageError, output, write_atomic
+from .common import UsageError, any_case, output, write_atomic
 
 
 def add_parsers(sub) -> None:
@@ -30,6 +30,7 @@ def cmd_export_routes(args) -> int:
     path = output(args.output, None, "-o")
     layout, source = load_layout(args.layout)
     floor = Floor(layout, source)
+    args.start = any_case(args.start, floor.starts)
     if args.start not in floor.starts:
         raise UsageError(f"--start: {args.start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")
