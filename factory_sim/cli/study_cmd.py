@@ -7,7 +7,6 @@ import json
 import os
 import signal
 import sys
-from contextlib import contextmanager
 from pathlib import Path
 
 from factory_sim.limits import MAX_SEED
@@ -18,9 +17,7 @@ from factory_sim.study.store import STORE_NAME
 
 from .common import bounded_int
 from .progress import add_quiet_option, progress_bar
-
-#: the signals that stop a study as Ctrl-C does
-STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+from .signals import Stopped, stopped_by_signals
 
 
 def add_parsers(sub) -> None:
@@ -80,7 +77,7 @@ def cmd_study(args) -> int:
             print(f"{study.name}: {len(study.runs)} {study.kind} runs, {stored} already stored "
                   f"in {args.output}")
         return 0
-    with ResultStore(args.output) as store, _stopped_by_signals():
+    with ResultStore(args.output) as store, stopped_by_signals():
         bar = progress_bar(study.name, args.quiet)
         try:
             progress = run_study(study, store, workers=args.workers, dask=args.dask,
@@ -110,31 +107,6 @@ def _say_stored(store: ResultStore, study, bar, how: str) -> None:
         bar.break_line()
     print(f"factory-sim: {how} with {done} of {len(study.runs)} runs stored; run the same "
           "command again to finish", file=sys.stderr)
-
-
-class Stopped(KeyboardInterrupt):
-    """SIGTERM or SIGHUP: what service managers, batch schedulers and a closed terminal send."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-@contextmanager
-def _stopped_by_signals():
-    """Stop on SIGTERM and SIGHUP as on Ctrl-C: workers ended, stored runs kept and counted.
-    A second such signal while stopping ends the process at once."""
-    def stop(signum, _frame):
-        for name in STOP_SIGNALS:
-            signal.signal(name, signal.SIG_DFL)
-        raise Stopped(signum)
-
-    before = {name: signal.signal(name, stop) for name in STOP_SIGNALS}
-    try:
-        yield
-    finally:
-        for name, handler in before.items():
-            signal.signal(name, handler)
 
 
 def _note(text: str) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import threading
 
 from factory_sim.bridge import (
     WATCHDOG_S,
@@ -27,6 +28,7 @@ from factory_sim.missions.patrol import check_leak
 from .common import UsageError, output, parse_xy, seed
 from .nav_cmds import parse_route
 from .patrol_cmd import DEFAULT_PATROL
+from .signals import stop_event_on_signals
 
 #: the robot listens on one port and the controller on the next, so both run with no arguments
 ROBOT_PORT, CONTROLLER_PORT = 5005, 5006
@@ -138,14 +140,17 @@ def cmd_udp(args) -> int:
         print(f"factory-sim udp: {args.mode} on {host}:{port}, peer {peer[0]}:{peer[1]}"
               + (f", {clock}" if robot_mode else "") + "; Ctrl-C to stop",
               file=sys.stderr, flush=True)
-        if robot_mode:
-            bridge = RobotPeer(robot, link.send, peer=peer, lockstep=args.lockstep,
-                               watchdog_s=args.watchdog or WATCHDOG_S)
-            result = serve_robot(bridge, link, realtime_factor=args.realtime_factor or 1.0,
-                                 max_time_s=args.max_time)
-        else:
-            driver = RemoteDriver(amr, waypoints, link.send, peer=peer, floor=floor)
-            result = serve_controller(driver, link, max_time_s=args.max_time)
+        stop = threading.Event()   # SIGTERM ends the run with its summary, as Ctrl-C does
+        with stop_event_on_signals(stop):
+            if robot_mode:
+                bridge = RobotPeer(robot, link.send, peer=peer, lockstep=args.lockstep,
+                                   watchdog_s=args.watchdog or WATCHDOG_S)
+                result = serve_robot(bridge, link,
+                                     realtime_factor=args.realtime_factor or 1.0,
+                                     max_time_s=args.max_time, stop=stop)
+            else:
+                driver = RemoteDriver(amr, waypoints, link.send, peer=peer, floor=floor)
+                result = serve_controller(driver, link, max_time_s=args.max_time, stop=stop)
     finally:
         link.close()
     d = result.to_dict()
