@@ -54,3 +54,7 @@ HIL_MAX_TIMEOUTS = 3    # waits in a row for one firmware reply: a dead link wou
 HIL_MAX_RESENDS = 32    # inputs sent again within one wait on bad replies: a babbling firmware
                         # gets no more; 1 % garbled bytes spoil a reply in 6, 32 in a row never
 MAX_STUDY_RUNS = 250_000  # runs of one study: planning them takes ~0.4 GB and seconds
+# A study's --dry-run times sample runs to estimate the study's time: at most this many, and no
+# more once this many seconds went to them, so that checking a study stays a matter of seconds.
+DRY_RUN_SAMPLES = 5
+DRY_RUN_SAMPLE_S = 2.0

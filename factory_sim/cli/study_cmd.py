@@ -7,15 +7,17 @@ import json
 import os
 import signal
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from factory_sim.limits import MAX_SEED
 from factory_sim.study import ResultStore, load_study, run_study
+from factory_sim.study.estimate import estimate
 from factory_sim.study.execute import WorkerLost, check_backend
-from factory_sim.study.report import fleet_knees, summarise, table, write_csvs
+from factory_sim.study.report import fleet_knees, side_by_side, summarise, table, write_csvs
 from factory_sim.study.store import STORE_NAME
 
-from .common import bounded_int
+from .common import UsageError, bounded_int
 from .progress import add_quiet_option, progress_bar
 from .signals import Stopped, stopped_by_signals
 
@@ -46,8 +48,9 @@ def add_parsers(sub) -> None:
     r = sub.add_parser("report", help="summarise a study's result folder: table, CSV, PNG plots",
                        description="Print the means and 95 % intervals of each group of runs and "
                        "write runs.csv, summary.csv and PNG plots into the folder.")
-    r.add_argument("folder", metavar="DIR", type=folder_name,
-                   help="a result folder written by factory-sim study")
+    r.add_argument("folder", metavar="DIR", type=folder_name, nargs="+",
+                   help="a result folder written by factory-sim study; several (the same "
+                   "study under other seeds) are shown side by side, a column each")
     r.add_argument("--json", action="store_true", help="the summary as one JSON object on stdout")
     r.add_argument("--no-plots", action="store_true", help="write the CSV files only")
     r.set_defaults(run=cmd_report)
@@ -65,18 +68,7 @@ def cmd_study(args) -> int:
     study = load_study(args.file, seed=args.seed)
     check_backend(args.dask)
     if args.dry_run:
-        stored = 0
-        if (Path(args.output) / STORE_NAME).exists():
-            with ResultStore(args.output, create=False) as store:
-                store.check_kind(study)
-                stored = len(store.finished_keys() & set(study.keys))
-        if args.json:
-            print(json.dumps({"study": study.name, "kind": study.kind, "runs": len(study.runs),
-                              "stored": stored}))
-        else:
-            print(f"{study.name}: {len(study.runs)} {study.kind} runs, {stored} already stored "
-                  f"in {args.output}")
-        return 0
+        return _dry_run(args, study)
     with ResultStore(args.output) as store, stopped_by_signals():
         bar = progress_bar(study.name, args.quiet)
         try:
@@ -100,6 +92,26 @@ def cmd_study(args) -> int:
     return 0
 
 
+def _dry_run(args, study) -> int:
+    """Say what the study holds, what the folder has of it and how long the rest will take
+    (timed on a few sample runs, which are not stored: a dry run creates nothing)."""
+    stored: set[str] = set()
+    if (Path(args.output) / STORE_NAME).exists():
+        with ResultStore(args.output, create=False) as store:
+            store.check_kind(study)
+            stored = store.finished_keys() & set(study.keys)
+    pending = [r for r in study.runs if r.key not in stored]
+    guess = estimate(study.kind, pending, args.workers or os.cpu_count() or 1)
+    if args.json:
+        print(json.dumps({"study": study.name, "kind": study.kind, "runs": len(study.runs),
+                          "stored": len(stored), "estimate_s": round(guess.seconds, 1),
+                          "estimate": guess.describe()}))
+    else:
+        print(f"{study.name}: {len(study.runs)} {study.kind} runs, {len(stored)} already "
+              f"stored in {args.output}; {guess.describe()}")
+    return 0
+
+
 def _say_stored(store: ResultStore, study, bar, how: str) -> None:
     """One line for a study that ended early: why, and how many of its runs are stored."""
     done = len(store.finished_keys() & set(study.keys))
@@ -113,38 +125,108 @@ def _note(text: str) -> None:
     print(f"factory-sim: note: {text}", file=sys.stderr)
 
 
+@dataclass
+class _Summary:
+    """One result folder read and summarised, and the files its report wrote."""
+
+    folder: Path
+    meta: dict
+    rows: list
+    groups: list
+    knees: dict
+    written: list = field(default_factory=list)
+
+    @property
+    def varied(self) -> list[str]:
+        return self.meta.get("varied", [])
+
+    @property
+    def stored(self) -> int:
+        return sum(row.status is not None for row in self.rows)
+
+
 def cmd_report(args) -> int:
-    folder = Path(args.folder)
+    """One folder: its table. Several (a study's replicates under other seeds): each folder's
+    files as for one, and one table with a column per folder under each metric."""
+    reports = [_summarise(Path(folder)) for folder in dict.fromkeys(args.folder)]
+    _check_comparable(reports)   # before any folder's files are written
+    for r in reports:
+        r.written = write_csvs(r.folder, r.rows, r.groups, r.varied)
+        if not args.no_plots:
+            from factory_sim.viz.study_plot import plot_study
+            r.written += plot_study(r.folder, r.meta, r.rows)
+    if args.json:
+        objects = [_report_json(r) for r in reports]
+        print(json.dumps(objects[0] if len(objects) == 1 else {"reports": objects}))
+        return 0
+    many = len(reports) > 1
+    for r in reports:
+        print(f"{r.meta.get('name')} ({r.meta.get('kind')}): {r.stored} of {len(r.rows)} runs "
+              "stored" + (f" in {r.folder}" if many else ""))
+    first = reports[0]
+    if many:
+        print(side_by_side(first.meta["kind"], [(_label(r, reports), r.groups) for r in reports],
+                           first.varied))
+    else:
+        print(table(first.meta["kind"], first.groups, first.varied))
+    for r in reports:
+        for label, knee in r.knees.items():
+            where = ", ".join(filter(None, [label, str(r.folder) if many else ""]))
+            where = f" ({where})" if where else ""
+            print(f"adding AGVs stops paying after {knee} AGVs{where}" if knee is not None
+                  else f"every added AGV still paid{where}")
+    for r in reports:
+        for path in r.written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _summarise(folder: Path) -> _Summary:
     with ResultStore(folder, create=False) as store:
         meta, rows = store.meta(), store.rows()
     varied = meta.get("varied", [])
     groups = summarise(rows, varied)
-    written = write_csvs(folder, rows, groups, varied)
-    if not args.no_plots:
-        from factory_sim.viz.study_plot import plot_study
-        written += plot_study(folder, meta, rows)
     knees = fleet_knees(groups, varied) if meta.get("kind") == "shift" and "agvs" in varied \
         else {}
-    if args.json:
-        print(json.dumps({"study": meta.get("name"), "kind": meta.get("kind"),
-                          "runs": len(rows), "stored": sum(r.status is not None for r in rows),
-                          "failed": sum(r.status == "error" for r in rows),
-                          "groups": [{"params": g.params, "planned": g.planned, "ok": g.ok,
-                                      "failed": g.errors,
-                                      "metrics": {k: _finite(v) for k, v in g.metrics.items()}}
-                                     for g in groups],
-                          "paying_fleet": knees, "files": [os.fspath(p) for p in written]}))
-        return 0
-    stored = sum(r.status is not None for r in rows)
-    print(f"{meta.get('name')} ({meta.get('kind')}): {stored} of {len(rows)} runs stored")
-    print(table(meta["kind"], groups, varied))
-    for label, knee in knees.items():
-        where = f" ({label})" if label else ""
-        print(f"adding AGVs stops paying after {knee} AGVs{where}" if knee is not None else
-              f"every added AGV still paid{where}")
-    for path in written:
-        print(f"wrote {path}")
-    return 0
+    return _Summary(folder, meta, rows, groups, knees)
+
+
+def _check_comparable(reports: list[_Summary]) -> None:
+    """Side by side only what has the same rows: one kind of study, the same parameters
+    varied."""
+    first = reports[0]
+    for r in reports[1:]:
+        kind, first_kind = r.meta.get("kind"), first.meta.get("kind")
+        if kind != first_kind:
+            raise UsageError(f"report: {r.folder} holds a {kind} study, {first.folder} a "
+                             f"{first_kind} study; side by side needs one kind of study")
+        if r.varied != first.varied:
+            raise UsageError(f"report: {r.folder} varies {_names(r.varied)}, {first.folder} "
+                             f"varies {_names(first.varied)}; side by side needs the same "
+                             "parameters varied")
+
+
+def _names(varied: list[str]) -> str:
+    return ", ".join(varied) or "nothing"
+
+
+def _label(r: _Summary, reports: list[_Summary]) -> str:
+    """A folder's column heading: its seed when the seeds tell the folders apart, else its
+    folder."""
+    seeds = [other.meta.get("seed") for other in reports]
+    by_seed = None not in seeds and len(set(seeds)) == len(seeds)
+    return f"seed {r.meta['seed']}" if by_seed else str(r.folder)
+
+
+def _report_json(r: _Summary) -> dict:
+    return {"study": r.meta.get("name"), "kind": r.meta.get("kind"), "folder": str(r.folder),
+            "seed": r.meta.get("seed"), "runs": len(r.rows), "stored": r.stored,
+            "failed": sum(row.status == "error" for row in r.rows),
+            "groups": [{"params": g.params, "planned": g.planned, "ok": g.ok,
+                        "failed": g.errors,
+                        "metrics": {k: _finite(v) for k, v in g.metrics.items()}}
+                       for g in r.groups],
+            "paying_fleet": r.knees, "files": [os.fspath(p) for p in r.written]}
 
 
 def _finite(est):

@@ -114,21 +114,65 @@ def table(kind: str, groups: list[Group], varied: list[str]) -> str:
     """The summary as aligned text: the varied parameters, run counts, headline metrics."""
     metrics = [m for m in HEADLINE[kind] if any(m in g.metrics for g in groups)]
     head = [*varied, "runs", *metrics]
-    body = []
-    for g in groups:
-        counts = f"{g.ok}/{g.planned}" + (f" ({g.errors} failed)" if g.errors else "")
-        cells = [show(g.params[v]) for v in varied] + [counts]
-        for m in metrics:
-            est = g.metrics.get(m, (math.nan,) * 3)
-            rate = m in RATES
-            cells.append(format_interval(est, 1 if rate else 2, 100 if rate else 1)
-                         + (" %" if rate and not math.isnan(est[0]) else ""))
-        body.append(cells)
+    body = [[show(g.params[v]) for v in varied] + [_counts(g)]
+            + [_metric_cell(m, g) for m in metrics] for g in groups]
     widths = [max(len(r[i]) for r in [head, *body]) for i in range(len(head))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
              for r in [head, *body]]
     lines.insert(1, "-" * len(lines[0]))
     return "\n".join([*lines, INTERVALS_NOTE])
+
+
+def side_by_side(kind: str, columns: list[tuple[str, list[Group]]], varied: list[str]) -> str:
+    """Several summaries of one study (other seeds, other folders) as one table: a row per
+    point of the sweep, and under the run counts and each headline metric a column per
+    summary, headed by its label. A point one summary lacks is blank there."""
+    metrics = [m for m in HEADLINE[kind]
+               if any(m in g.metrics for _, groups in columns for g in groups)]
+    keyed = [{_point(g, varied): g for g in groups} for _, groups in columns]
+    points = list(dict.fromkeys(p for by_point in keyed for p in by_point))
+    blocks = ["runs", *metrics]
+    body = []
+    for point in points:
+        params = next(by_point[point].params for by_point in keyed if point in by_point)
+        cells = [show(params[v]) for v in varied]
+        for block in blocks:
+            for by_point in keyed:
+                g = by_point.get(point)
+                cells.append("" if g is None else _counts(g) if block == "runs"
+                             else _metric_cell(block, g))
+        body.append(cells)
+    labels = [label for label, _ in columns]
+    sub_head = [""] * len(varied) + labels * len(blocks)
+    widths = [max(len(r[i]) for r in [[*varied, *sub_head[len(varied):]], *body])
+              for i in range(len(sub_head))]
+    k, head = len(labels), list(varied)
+    for b, block in enumerate(blocks):   # a block's name spans its columns, widened to fit
+        first = len(varied) + b * k
+        widths[first + k - 1] += max(0, len(block) - sum(widths[first:first + k]) - 2 * (k - 1))
+        head.append(block.ljust(sum(widths[first:first + k]) + 2 * (k - 1)))
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+             for r in [sub_head, *body]]
+    lines.insert(0, "  ".join([*(v.ljust(w) for v, w in zip(varied, widths, strict=False)),
+                               *head[len(varied):]]).rstrip())
+    lines.insert(2, "-" * max(map(len, lines)))
+    return "\n".join([*lines, INTERVALS_NOTE])
+
+
+def _point(group: Group, varied: list[str]) -> str:
+    return json.dumps([group.params.get(v) for v in varied])
+
+
+def _counts(g: Group) -> str:
+    return f"{g.ok}/{g.planned}" + (f" ({g.errors} failed)" if g.errors else "")
+
+
+def _metric_cell(name: str, g: Group) -> str:
+    """A metric's mean and interval; rates in percent."""
+    est = g.metrics.get(name, (math.nan,) * 3)
+    rate = name in RATES
+    return (format_interval(est, 1 if rate else 2, 100 if rate else 1)
+            + (" %" if rate and not math.isnan(est[0]) else ""))
 
 
 #: how the table's intervals are made, printed below it
