@@ -10,6 +10,7 @@ import math
 import statistics
 from collections import defaultdict
 from itertools import combinations
+from typing import NamedTuple
 
 import numpy as np
 
@@ -170,23 +171,39 @@ AUDIT_STEP_M = 0.005
 _CHUNK = 20_000
 
 
+class Overlap(NamedTuple):
+    """Where two AGV bodies began to overlap: the time, the two AGVs, and the point midway
+    between their centres."""
+
+    t: float
+    agvs: tuple[int, int]
+    x: float
+    y: float
+
+
 def body_overlaps(log, floor: Floor, agv: AgvConfig, until: float) -> int:
-    """Times two AGV bodies overlapped, up to `until`: each pair's runs of overlapping
-    poses, sampled so that no body moves more than `AUDIT_STEP_M` between samples.
+    """Times two AGV bodies overlapped, up to `until` (see `overlap_starts`)."""
+    return len(overlap_starts(log, floor, agv, until))
+
+
+def overlap_starts(log, floor: Floor, agv: AgvConfig, until: float) -> list[Overlap]:
+    """Where and when two AGV bodies began to overlap, up to `until`: each pair's runs of
+    overlapping poses, sampled so that no body moves more than `AUDIT_STEP_M` between samples,
+    in time order.
 
     Poses come from the log and the robot's kinematics (`trajectories`), bodies are the
     robot's rectangles (`AgvBody`), and overlap is the separating-axis test; nothing here
     asks the traffic manager what it meant to keep apart.
     """
     if not math.isfinite(until) or len({r[2] for r in log if r[1] == "enter"}) < 2:
-        return 0   # overlaps are of two different AGVs: a lone one needs no replay
+        return []   # overlaps are of two different AGVs: a lone one needs no replay
     paths = trajectories(log, floor, agv)
     body = AgvBody.of(agv)
     speed = max(agv.line_speed_mps, agv.back_speed_mps,
                 math.radians(agv.turn_rate_dps) * body.reach_m)
     step = AUDIT_STEP_M / speed
     ids = sorted(paths)
-    overlaps = 0
+    overlaps: list[Overlap] = []
     was = np.zeros((len(ids), len(ids)), dtype=bool)   # overlapping at the previous sample
     for t0 in np.arange(0.0, until, step * _CHUNK):
         times = np.arange(t0, min(until, t0 + step * _CHUNK), step)
@@ -205,9 +222,10 @@ def body_overlaps(log, floor: Floor, agv: AgvConfig, until: float) -> int:
                 hit[k] = _rectangles_overlap(body.corners(xi[k], yi[k], hi[k]),
                                              body.corners(xj[k], yj[k], hj[k]))
             starts = hit & ~np.concatenate(([was[i, j]], hit[:-1]))
-            overlaps += int(starts.sum())
+            overlaps += [Overlap(float(times[n]), (ids[i], ids[j]), float(xi[n] + xj[n]) / 2,
+                                 float(yi[n] + yj[n]) / 2) for n in np.flatnonzero(starts)]
             was[i, j] = hit[-1]
-    return overlaps
+    return sorted(overlaps)
 
 
 def _box(x: np.ndarray, y: np.ndarray):

@@ -10,7 +10,7 @@ from factory_sim import shift
 from factory_sim.competition import ROUTE_SOURCES, SLOT_S, THESIS_BEST_S, run_round
 from factory_sim.config.build import metadata_of
 from factory_sim.config.layout import DelayConfig
-from factory_sim.config.shipped import DEFAULT_LAYOUT, load_layout
+from factory_sim.config.shipped import DEFAULT_LAYOUT, load_agv, load_layout
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES
 from factory_sim.fleet.traffic import TRAFFIC_POLICIES
 from factory_sim.floor import Floor
@@ -130,22 +130,27 @@ def cmd_round(args) -> int:
             path = Path(args.plot)
             if len(results) > 1:
                 path = path.with_name(f"{path.stem}_r{r.round}{path.suffix}")
-            plot_round(r, floor, path)
+            if args.firmware is not None:
+                plot_round(r, floor, path)
+            else:
+                plot_round(r, floor, path, load_agv(args.robot))
     if args.animate:
         from factory_sim.viz.animate import animate_run
+        from factory_sim.viz.floor_plot import round_overlaps, score_at
         for r in results:
             path = Path(args.animate)
             if len(results) > 1:
                 path = path.with_name(f"{path.stem}_r{r.round}{path.suffix}")
             animate_run(r.event_log, floor, path, title=f"Round {r.round} {r.boxes}, "
-                        f"{r.agvs} AGV", progress=progress_bar(f"animating {path.name}"))
+                        f"{r.agvs} AGV", progress=progress_bar(f"animating {path.name}"),
+                        score=score_at(r),
+                        overlaps=round_overlaps(r, floor, load_agv(args.robot)))
     # a firmware link that was lost or closed: its rounds are kept above, the run failed
     return 1 if args.firmware is not None and any("reason" in r.firmware for r in results) else 0
 
 
 def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
     """`round --firmware`: the firmware drives the kit robot on the continuous level."""
-    from factory_sim.config.shipped import load_agv
     from factory_sim.hil.builds import FirmwareMissing, firmware_command
     from factory_sim.hil.kit_robot import STEP_S
     from factory_sim.hil.round_loop import run_hil_round

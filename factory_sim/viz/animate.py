@@ -1,4 +1,5 @@
-"""An animated GIF of a floor-level run: AGVs moving along their routes, parts moving with them."""
+"""An animated GIF of a floor-level run: AGVs moving along their routes, parts moving with them,
+the score and the collisions so far on every frame."""
 
 from __future__ import annotations
 
@@ -10,17 +11,22 @@ from matplotlib.figure import Figure
 
 from factory_sim.floor import Floor
 from factory_sim.replay import Replay
-from factory_sim.viz.floor_plot import PART_COLOURS, agv_colour, draw_floor
+from factory_sim.viz.floor_plot import PART_COLOURS, agv_colour, draw_collisions, draw_floor
+from factory_sim.viz.framing import fit_to_content
 
 UNREAD = "#8c8c8c"
 
 
-def animation_frames(log: list[dict], floor: Floor, title: str = "", step_s: float = 1.0):
+def animation_frames(log: list[dict], floor: Floor, title: str = "", step_s: float = 1.0,
+                     score=None, overlaps=()):
     """The animation's figure, `draw(k)` that shows frame k, and the number of frames.
 
-    The axes limits and the layout are fixed before the first frame, so nothing jumps."""
+    `score(t)`, if given, is the text of the score at time t (drawn on the frame);
+    `overlaps` (`audit.Overlap`) are marked from the moment each collision began.
+    The axes limits and the layout are fixed before the first frame, so nothing jumps, and
+    the figure is cropped to what it shows."""
     replay = Replay(log, floor)
-    fig = Figure(figsize=(9.5, 5.5), dpi=80)
+    fig = Figure(figsize=(9.5, 5.5), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     draw_floor(ax, floor, labels=False)
@@ -28,12 +34,6 @@ def animation_frames(log: list[dict], floor: Floor, title: str = "", step_s: flo
         if line.get_marker() == "s":
             line.set(mfc="none", ms=8)
     ax.set(xlim=ax.get_xlim(), ylim=ax.get_ylim())
-    middle = sum(ax.get_ylim()) / 2
-    for s in floor.starts.values():   # each label on the start area's outer side
-        up = s.at[1] > middle
-        ax.annotate(f"start {s.name}", (s.area_min[0], s.area_max[1] if up else s.area_min[1]),
-                    xytext=(0, 2 if up else -2), textcoords="offset points", fontsize=7,
-                    va="bottom" if up else "top")
     agvs = sorted(replay.present)
     fleet = max(agvs, default=-1) + 1
     dots = [ax.plot([], [], "o", ms=11, color=agv_colour(a, fleet), mec="black", zorder=6,
@@ -43,10 +43,25 @@ def animation_frames(log: list[dict], floor: Floor, title: str = "", step_s: flo
     for colour, name in ((UNREAD, "part, type not read yet"), (PART_COLOURS["R"], "raw"),
                          (PART_COLOURS["G"], "semi"), (PART_COLOURS["B"], "processed")):
         ax.plot([], [], "s", color=colour, mec="black", ls="", label=name)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
-    clock = ax.set_title(f"{title}  t = {0:6.1f} s")
+    overlaps = sorted(overlaps)
+    hits = draw_collisions(ax, [], label=False) if overlaps else None
+    if hits is not None:
+        hits.set_label("collision")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    clock = ax.set_title(f"{title}  t = {0:6.1f} s", fontsize=11)
+    board = ax.text(1.02, 0.0, "", transform=ax.transAxes, ha="left", va="bottom", fontsize=10,
+                    zorder=9, bbox={"boxstyle": "round", "fc": "white", "ec": "#888888",
+                                    "alpha": 0.9})
+
+    def status(t: float) -> str:
+        lines = [] if score is None else [score(t)]
+        if overlaps:
+            lines.append(f"collisions {sum(1 for o in overlaps if o.t <= t)}")
+        return "\n".join(lines)
+
+    board.set_text(status(max(replay.end_s, 0.0)))   # the longest text, for the layout
     fig.tight_layout()
-    fig.set_layout_engine("none")
+    fit_to_content(fig)
 
     def draw(k):
         t = k * step_s
@@ -57,18 +72,24 @@ def animation_frames(log: list[dict], floor: Floor, title: str = "", step_s: flo
         boxes.set_offsets([p for p, _ in parts] or [[float("nan"), float("nan")]])
         boxes.set_facecolors([PART_COLOURS.get(c, UNREAD) for _, c in parts] or ["none"])
         clock.set_text(f"{title}  t = {t:6.1f} s")
-        return [*dots, boxes, clock]
+        board.set_text(status(t))
+        board.set_visible(bool(board.get_text()))
+        if hits is not None:
+            hits.set_data([o.x for o in overlaps if o.t <= t], [o.y for o in overlaps if o.t <= t])
+        return [*dots, boxes, clock, board] + ([hits] if hits is not None else [])
 
     return fig, draw, max(1, int(replay.end_s / step_s) + 2)
 
 
 def animate_run(log: list[dict], floor: Floor, path: str | Path, title: str = "",
-                step_s: float = 1.0, fps: int = 10, progress=None) -> None:
-    """Write a GIF with one frame every `step_s` of simulated time.
+                step_s: float = 1.0, fps: int = 10, progress=None, score=None,
+                overlaps=()) -> None:
+    """Write a GIF with one frame every `step_s` of simulated time (`score` and `overlaps` as
+    for `animation_frames`).
 
     `progress(done, total)`, if given, is called after each frame (rendering takes seconds).
     """
-    fig, draw, frames = animation_frames(log, floor, title, step_s)
+    fig, draw, frames = animation_frames(log, floor, title, step_s, score, overlaps)
     FuncAnimation(fig, draw, frames=frames, blit=False).save(
         str(path), writer=PillowWriter(fps=fps),
         progress_callback=(lambda i, n: progress(i + 1, n)) if progress else None)

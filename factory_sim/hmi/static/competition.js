@@ -3,12 +3,15 @@ import {View2D} from "./floor.js";
 
 const AGV_COLOURS = ["#ff7f0e", "#9467bd", "#8c564b", "#e377c2"];
 const PART_COLOURS = {R: "#d62728", G: "#2ca02c", B: "#1f77b4", "?": "#cccccc"};
+// Frame times are multiples of the step to a millisecond; this much of a step is rounding.
+const FRAME_TOLERANCE = 1e-6;
 
 export class RoundPlayer {
   constructor(canvas) {
     this.canvas = canvas;
     this.round = null;
     this.t = 0;
+    this.shown = -1;   // the index of the frame drawn last (read by the page's tests)
   }
   load(round) {
     this.round = round;
@@ -22,10 +25,17 @@ export class RoundPlayer {
   advance(dt) {
     if (this.round) this.t = Math.min(this.end, this.t + dt);
   }
+  // The index of the frame at or just before time t. Frame k is at k × step, and t / step
+  // is not exact in floating point (148.6 / 0.2 = 742.999…), so a t within a microsecond of a
+  // frame's time counts as that frame; past the end it is the last frame.
+  frameIndex(t) {
+    const {frames, frame_s: step} = this.round;
+    return Math.max(0, Math.min(frames.length - 1, Math.floor(t / step + FRAME_TOLERANCE)));
+  }
   // AGV positions at time t, interpolated between the two frames around it.
   agvsAt(t) {
     const {frames, frame_s: step} = this.round;
-    const k = Math.min(frames.length - 1, Math.floor(t / step));
+    const k = this.frameIndex(t);
     const a = frames[k], b = frames[Math.min(frames.length - 1, k + 1)];
     const f = Math.min(1, Math.max(0, (t - a[0]) / step));
     return a[1].map((p, i) => {
@@ -66,8 +76,8 @@ export class RoundPlayer {
       ctx.strokeStyle = "#444";
       ctx.strokeRect(u - 5, v - 5, 10, 10);
     }
-    const {frames, frame_s: step} = this.round;
-    const frame = frames[Math.min(frames.length - 1, Math.floor(this.t / step))];
+    this.shown = this.frameIndex(this.t);
+    const frame = this.round.frames[this.shown];
     for (const [x, y, letter] of frame[2]) {
       const [u, v] = view.px(x, y);
       ctx.fillStyle = PART_COLOURS[letter] || PART_COLOURS["?"];
