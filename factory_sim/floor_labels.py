@@ -5,7 +5,8 @@ found from its places: the places of one machine type (or of one warehouse kind)
 together form one area, grown by the walls that touch it, and its label goes just outside that
 box: above a machine, on the outer side of a warehouse. On the Robot@Factory Lite field this gives
 "machine A", "machine B", "incoming warehouse" and "outgoing warehouse"; on a factory floor with
-machines far apart, one label per machine ("machine A1", ...). The plots and the browser page
+machines far apart, one label per machine with its name ("A1", ...). A warehouse is one area
+however its slots are spread. The plots and the browser page
 draw the same labels.
 """
 
@@ -49,11 +50,12 @@ def area_labels(floor: Floor) -> list[AreaLabel]:
         groups = _groups(list(spots.values()))
         for group in groups:
             names = [name for name, pts in spots.items() if pts in group]
-            text = f"machine {kind}" if len(groups) == 1 else f"machine {', '.join(names)}"
+            text = f"machine {kind}" if len(groups) == 1 else ", ".join(names)
             areas.append((text, [p for pts in group for p in pts], False))
     for kind, text in WAREHOUSES.items():
-        for group in _groups([[p.part_at] for p in floor.places_of_kind(kind)]):
-            areas.append((text, [p for pts in group for p in pts], True))
+        places = [p.part_at for p in floor.places_of_kind(kind)]
+        if places:
+            areas.append((text, places, True))
     ys = [p[1] for p in floor.pos.values()]
     middle = (min(ys) + max(ys)) / 2
     labels = []

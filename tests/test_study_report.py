@@ -214,8 +214,9 @@ def test_a_two_repeat_shift_report_keeps_its_intervals_possible(tmp_path, figure
         bars = [c for c in ax.collections if isinstance(c, LineCollection)]
         ys = np.concatenate([np.asarray(s)[:, 1] for c in bars for s in c.get_segments()])
         assert ys.min() >= 0
-        if ax.get_ylabel().startswith("utilisation"):
-            assert ys.max() <= 1
+        if ax.get_ylabel().startswith("utilisation"):   # in percent, as the table shows it
+            assert ax.get_ylabel() == "utilisation (%)"
+            assert 1 < ys.max() <= 100
 
 
 # --- 3. and 4. named values, constant panels, what the bars are ------------------------------

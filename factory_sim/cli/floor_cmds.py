@@ -200,7 +200,7 @@ def cmd_shift(args) -> int:
               f"{count(result.delivered, 'part')} delivered, {result.throughput_per_h:.1f} per "
               "hour; utilisation "
               f"{100 * sum(result.utilisation) / n:.0f} % on average; waiting "
-              f"{sum(result.waiting_s) / n / 60:.1f} min per AGV; collisions "
+              f"{sum(result.waiting_s) / n:.0f} s per AGV; collisions "
               f"{result.collisions}, deadlocks {result.deadlocks}")
     if args.events:
         write_atomic(args.events, "".join(json.dumps(e) + "\n" for e in result.event_log))

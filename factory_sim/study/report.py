@@ -32,6 +32,9 @@ HEADLINE = {
 RATES = ("detected", "success", "full_score", "finished")
 #: metrics that are shares of a whole: between 0 and 1 like the rates
 FRACTIONS = ("utilisation",)
+#: what a reader sees (tables, plots, summary lines) in percent; the CSV, JSON and store keep
+#: the fractions, and every time is in seconds throughout (docs/studies.md, "Units")
+PERCENT = RATES + FRACTIONS
 #: counts, times, distances and delays: never below 0
 NON_NEGATIVE = ("score", "max_score", "time_s", "delivered", "collisions", "deadlocks",
                 "distance_m", "events", "throughput_per_h", "throughput_per_agv_h", "waiting_s",
@@ -120,7 +123,7 @@ def table(kind: str, groups: list[Group], varied: list[str]) -> str:
         cells = [show(g.params[v]) for v in varied] + [counts]
         for m in metrics:
             est = g.metrics.get(m, (math.nan,) * 3)
-            rate = m in RATES
+            rate = m in PERCENT
             cells.append(format_interval(est, 1 if rate else 2, 100 if rate else 1)
                          + (" %" if rate and not math.isnan(est[0]) else ""))
         body.append(cells)

@@ -34,6 +34,13 @@ def _draw_fleet(ax, fleet) -> None:
                 label=f"AGVs at {fleet.until_s:.0f} s (working, unseen)")
 
 
+def _gapped(xy: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The points of `xy` where `keep` holds, with a break (NaN) where a stretch ends, so two
+    stretches of one phase are not joined by a straight line across the floor."""
+    x, y = xy[:, 0].astype(float), xy[:, 1].astype(float)
+    return np.where(keep, x, np.nan), np.where(keep, y, np.nan)
+
+
 def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
     """One patrol: field colour map, obstacles, route, path coloured by phase, targets."""
     fig = Figure(figsize=(9, 7), dpi=110)
@@ -47,8 +54,10 @@ def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
                       float(result.trace[-1, 0])).reshape(gx.shape)
     image = ax.imshow(values, origin="lower", extent=(x0, x1, y0, y1), cmap="viridis",
                       vmin=0.0, vmax=100.0, interpolation="nearest", zorder=0)
-    fig.colorbar(image, ax=ax, label=f"gas concentration at t = {result.trace[-1, 0]:.0f} s "
-                 "(0-100)")
+    # the bar beside the map and exactly as tall (a bar of the figure's height towers over a
+    # wide floor)
+    bar = ax.inset_axes((1.02, 0.0, 0.03, 1.0))
+    fig.colorbar(image, cax=bar, label=f"gas at t = {result.trace[-1, 0]:.0f} s (0-100)")
     if result.threshold > 0:
         ax.contour(gx, gy, values, levels=[result.threshold], colors="white",
                    linewidths=0.8, linestyles="dotted", zorder=1)
@@ -56,13 +65,16 @@ def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
                 label=f"gas at the threshold ({result.threshold:g}) at the end")
     for ob in scenario.obstacles:
         ax.add_patch(Polygon(ob.vertices(), closed=True, color="#444444", zorder=2))
-    ax.plot(*result.route.T, color="#2ca02c", lw=1.4, zorder=3, label="working route")
+    # the plan wide and pale underneath, the driven path narrow on top, so where the robot
+    # kept to its route both show, and the search path in a colour the field does not use
+    ax.plot(*result.route.T, color="#b6f2b6", lw=4.0, alpha=0.8, zorder=3,
+            solid_capstyle="round", label="working route (planned)")
     trace = result.trace
     on_route = trace[:, -1] == 0
-    ax.plot(trace[on_route, 1], trace[on_route, 2], color="#d62728", lw=1.2, zorder=4,
+    ax.plot(*_gapped(trace[:, 1:3], on_route), color="#d62728", lw=1.3, zorder=4,
             label="driven on the route")
     if (~on_route).any():
-        ax.plot(trace[~on_route, 1], trace[~on_route, 2], color="#ffdd00", lw=1.4, zorder=4,
+        ax.plot(*_gapped(trace[:, 1:3], ~on_route), color="white", lw=1.8, zorder=4,
                 label="driven searching")
     if result.targets:
         tx, ty = np.array(result.targets).T
@@ -87,6 +99,6 @@ def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
     ax.set_title(f"{scenario.name}, search {result.strategy}: {status}\n"
                  f"{d['path_length_m']:.1f} m driven, {d['collisions']} collisions, "
                  f"{d['replans']} replans", fontsize=9)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=7,
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8,
               facecolor="#cccccc")
     fig.savefig(path, bbox_inches="tight")

@@ -11,6 +11,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
 from factory_sim.floor import Floor
+from factory_sim.viz.floor_plot import PLACE_FONT, draw_area_labels
 
 #: fill colour and legend text of each kind of place
 PLACE_STYLE = {"incoming": ("#6baed6", "incoming warehouse"),
@@ -39,16 +40,13 @@ def draw_traffic(ax, result, floor: Floor) -> None:
     for w in floor.layout.walls:
         ax.add_patch(Rectangle(w.min, w.max[0] - w.min[0], w.max[1] - w.min[1],
                                color="#777777", zorder=2))
-    for m in floor.machines:
-        (x0, y0), (x1, y1) = floor.places[m.input].part_at, floor.places[m.output].part_at
-        ax.annotate(m.name, ((x0 + x1) / 2, (y0 + y1) / 2), xytext=(0, 13),
-                    textcoords="offset points", ha="center", fontsize=6)
+    draw_area_labels(ax, floor)
     for s in floor.starts.values():
         ax.add_patch(Rectangle(s.area_min, s.area_max[0] - s.area_min[0],
                                s.area_max[1] - s.area_min[1], fill=False, ls="--",
                                ec="#444444", zorder=2))
         ax.annotate(f"start {s.name}", (s.area_max[0], s.area_min[1]), xytext=(3, 0),
-                    textcoords="offset points", fontsize=6)
+                    textcoords="offset points", fontsize=PLACE_FONT)
     kinds = []
     for kind, (colour, _) in PLACE_STYLE.items():
         at = [p.part_at for p in floor.places_of_kind(kind)]
@@ -67,8 +65,8 @@ def draw_traffic(ax, result, floor: Floor) -> None:
     handles.append(Patch(color="#777777", label="machine"))
     handles += [Line2D([], [], color=TRAFFIC, alpha=0.7, lw=lane_width(n, peak),
                        label=f"{n} traversals") for n in width_samples(peak)]
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=5,
-              fontsize=7, frameon=False)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=4,
+              fontsize=8, frameon=False)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -76,7 +74,8 @@ def draw_traffic(ax, result, floor: Floor) -> None:
 
 def shift_figure(result, floor: Floor) -> Figure:
     """Lane traffic on the floor, cumulative deliveries and utilisation per AGV."""
-    fig = Figure(figsize=(13, 6.5), dpi=110)
+    fig = Figure(figsize=(13, 6.5), dpi=110, layout="constrained")   # it makes room for the
+    # legend under the floor, which tight_layout leaves out
     FigureCanvasAgg(fig)
     grid = fig.add_gridspec(2, 2, width_ratios=(1.8, 1))
     ax = fig.add_subplot(grid[:, 0])
@@ -97,7 +96,6 @@ def shift_figure(result, floor: Floor) -> Figure:
     ax3.set_xlabel("AGV")
     ax3.set_ylabel("utilisation (%)")
     ax3.set_ylim(0, 100)
-    fig.tight_layout()
     return fig
 
 

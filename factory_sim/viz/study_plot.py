@@ -20,7 +20,7 @@ from matplotlib.ticker import MaxNLocator
 from factory_sim.study.params import PatrolParams
 from factory_sim.study.report import (
     HEADLINE,
-    RATES,
+    PERCENT,
     Group,
     fleet_knees,
     metric_range,
@@ -77,6 +77,11 @@ def _intervals(groups: list[Group]) -> str:
     return "one run per point, no intervals"
 
 
+def _scale(metric: str) -> float:
+    """What a metric's stored value is multiplied by on a plot: 100 for those shown in %."""
+    return 100.0 if metric in PERCENT else 1.0
+
+
 def _errorbars(ax, xs, ests, scale=1.0, **style):
     m = np.array([e[0] for e in ests]) * scale
     lo = np.array([e[1] for e in ests]) * scale
@@ -111,7 +116,7 @@ def _constant(ax, values, metric: str, scale: float = 1.0, bars: bool = False) -
         y0, y1 = max(c - half, low), min(c + half, high)
     pad = 0.05 * (y1 - y0)
     ax.set_ylim(y0 - pad if c <= y0 else y0, y1 + pad if c >= y1 else y1)
-    text = f"{c:g}" + (" %" if metric in RATES else "")
+    text = f"{c:g}" + (" %" if metric in PERCENT else "")
     ax.text(0.5, 0.62, f"constant: {text}", transform=ax.transAxes, ha="center", va="center",
             fontsize=9, color="#444444",
             bbox={"boxstyle": "round", "fc": "white", "ec": "#bbbbbb", "alpha": 0.9})
@@ -131,7 +136,7 @@ def _new(rows: int, cols: int, width: float, height: float):
 
 
 def _fleet(path: Path, kind: str, groups: list[Group], varied: list[str]) -> Path:
-    panels = (("throughput_per_h", "parts per hour"), ("utilisation", "utilisation (busy share)"),
+    panels = (("throughput_per_h", "parts per hour"), ("utilisation", "utilisation (%)"),
               ("waiting_s", "waiting per AGV (s)")) if kind == "shift" else (
               ("time_s", "round time (s)"), ("score", "score"), ("collisions", "collisions"))
     fig, axes = _new(1, len(panels), 5 * len(panels), 4.2)
@@ -142,7 +147,7 @@ def _fleet(path: Path, kind: str, groups: list[Group], varied: list[str]) -> Pat
         xs = [g.params["agvs"] for g in line]
         for ax, (metric, _) in zip(axes[0], panels, strict=True):
             drawn[metric] += _errorbars(ax, xs, [_estimate(g, metric) for g in line],
-                                        label=label or None)
+                                        _scale(metric), label=label or None)
         if knees.get(label) is not None:
             axes[0][0].axvline(knees[label], color="#888888", ls="--", lw=1)
             axes[0][0].annotate(f"another AGV adds < {10:.0f} % of a lone one's\n"
@@ -154,7 +159,7 @@ def _fleet(path: Path, kind: str, groups: list[Group], varied: list[str]) -> Pat
         ax.set_xlabel("AGVs")
         ax.set_ylabel(title)
         ax.grid(alpha=0.3)
-        _constant(ax, drawn[metric], metric)
+        _constant(ax, drawn[metric], metric, _scale(metric))
     if any(ax.get_legend_handles_labels()[1] for ax in axes[0]):
         axes[0][0].legend(fontsize=8)
     return _save(fig, path, f"fleet size: {_intervals(groups)}")
@@ -369,17 +374,17 @@ def _per_value(path: Path, meta: dict, groups: list[Group], varied: list[str]) -
         else:
             xs = [(ticks.index(show(g.params[axis])) if axis else 0) + offset for g in line]
         for ax, metric in zip(axes[0], metrics, strict=True):
-            scale = 100 if metric in RATES else 1
-            drawn[metric] += _errorbars(ax, xs, [_estimate(g, metric) for g in line], scale,
+            drawn[metric] += _errorbars(ax, xs, [_estimate(g, metric) for g in line],
+                                        _scale(metric),
                                         label=label or None, ls="-" if numeric else "none")
     for ax, metric in zip(axes[0], metrics, strict=True):
         if not numeric:
             ax.set_xticks(range(len(ticks)), ticks)
             ax.set_xlim(-0.5, len(ticks) - 0.5)
         ax.set_xlabel(axis or "")
-        ax.set_ylabel(metric + (" (%)" if metric in RATES else ""))
+        ax.set_ylabel(metric + (" (%)" if metric in PERCENT else ""))
         ax.grid(alpha=0.3)
-        _constant(ax, drawn[metric], metric, 100 if metric in RATES else 1)
+        _constant(ax, drawn[metric], metric, _scale(metric))
     handles, labels = axes[0][0].get_legend_handles_labels()
     if labels:
         fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4),
