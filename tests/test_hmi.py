@@ -265,6 +265,7 @@ def test_the_server_greets_answers_bad_messages_and_keeps_going(gas_floor, amr):
     async def script(ws, until, port):
         from websockets.asyncio.client import connect
         hello = await until("hello")
+        preloaded = await until("route")
         await ws.send("{oops")
         bad = await until("error")
         await ws.send(json.dumps({"type": "drive", "forward": 1, "turn": 0}))
@@ -284,13 +285,19 @@ def test_the_server_greets_answers_bad_messages_and_keeps_going(gas_floor, amr):
         refused = await until("error")
         async with connect(f"ws://127.0.0.1:{port}/ws") as late:
             kinds = [json.loads(await late.recv()) for _ in range(4)]
-        return hello, bad, not_teleop, route, field, moved, round_, refused, kinds
+        return hello, preloaded, bad, not_teleop, route, field, moved, round_, refused, kinds
 
-    hello, bad, not_teleop, route, field, moved, round_, refused, late = asyncio.run(
+    hello, preloaded, bad, not_teleop, route, field, moved, round_, refused, late = asyncio.run(
         _talk(lambda: PatrolSession(gas_floor, amr), script))
     assert hello["v"] == 1 and hello["sensors"] == ["MQ-2", "MQ-5", "MQ-7", "MQ-135"]
+    assert hello["fleet"] is None                       # the thesis floor has no AGVs
+    scenario_route = [list(p) for p in gas_floor.route]
+    assert hello["scenario"]["route"] == scenario_route
+    assert preloaded["waypoints"] == scenario_route     # the working route is there at once
+    assert np.allclose(preloaded["route"][0], gas_floor.start)
+    assert preloaded["clear"] and len(preloaded["route"]) > 5 * len(scenario_route)
     assert "JSON" in bad["message"] and "teleoperation" in not_teleop["message"]
-    assert route["waypoints"] == [[4.0, 1.0]] and len(route["route"]) > 10
+    assert route["waypoints"] == [*scenario_route, [4.0, 1.0]] and len(route["route"]) > 10
     assert field["active"] and field["shape"] == [100, 100]
     assert moved["mode"] == "patrol" and moved["pose"][0] > gas_floor.start[0]
     assert len(moved["camera"]["ranges"]) == hello["camera"]["columns"]
@@ -324,7 +331,7 @@ def test_a_failing_simulation_is_reported_and_a_restart_recovers(gas_floor, amr)
 
     failed, still_answering, state = asyncio.run(_talk(lambda: next(sessions), script))
     assert failed["about"] == "simulation" and "restart" in failed["message"]
-    assert still_answering["waypoints"] == [[4.0, 1.0]]
+    assert still_answering["waypoints"][-1] == [4.0, 1.0]
     assert state["mode"] == "teleop" and state["t"] > 0
 
 

@@ -105,10 +105,29 @@ def _screenshot(page, name: str) -> None:
     print(f"\nscreenshot: {path}")
 
 
+def test_the_page_opens_with_the_scenarios_route_and_a_scale(page):
+    """The floor as the server started it (Restart): the scenario's working route laid, ready to
+    Start, and a scale bar of a round length near a fifth of the floor's width."""
+    page.click("#tab-patrol")
+    page.click("#restart")
+    _wait(page, "hmi.route && hmi.route.waypoints.length === "
+                "hmi.hello.scenario.route.length && hmi.route.route.length > 1")
+    hello, route = page.evaluate("[hmi.hello, hmi.route]")
+    assert route["waypoints"] == hello["scenario"]["route"] and len(route["waypoints"]) >= 3
+    assert math.dist(route["route"][0], hello["scenario"]["start"]) < 1e-6
+    bar = page.evaluate("hmi.view.scaleBarM")
+    width = hello["scenario"]["bounds_max"][0] - hello["scenario"]["bounds_min"][0]
+    assert 0.08 * width <= bar <= 0.2 * width   # 1, 2 or 5 x 10^k below a fifth of it
+    assert f"{bar / 10 ** math.floor(math.log10(bar)):g}" in ("1", "2", "5")
+    _screenshot(page, "hmi_preloaded.png")
+
+
 def test_click_a_route_patrol_it_and_find_the_leak(page):
     """Waypoints by click, one removed by right click, Start, Leak: the robot drives the spline,
     the gas alarm goes off, the search runs and declares a source (where depends on when the
     clicks land on the simulation clock; the session's own tests pin the model down)."""
+    page.click("#reset")
+    _wait(page, "hmi.route.waypoints.length === 0")
     for xy in [(4.0, 3.0), (6.0, 1.0), (5.0, 5.0), (2.0, 2.5)]:
         _click_floor(page, *xy)
     _wait(page, "hmi.route.waypoints.length === 4")
@@ -196,6 +215,47 @@ def test_the_competition_view_animates_a_round(page):
     assert page.evaluate("hmi.round.result.boxes") == "RGBB"
     assert "score" in page.text_content("#c-result")
     _screenshot(page, "hmi_competition.png")
+
+
+def _a_round_whose_end_falls_between_frames() -> tuple[int, str]:
+    """A round 2 arrangement whose last frame's time over the frame step floors to the frame
+    before it (148.6 / 0.2 = 742.99...), where the last part is not yet delivered: the
+    arrangement a replay that floors the index ends wrong on."""
+    from factory_sim.competition import arrangements
+    from factory_sim.hmi.competition_view import round_frames
+    for boxes in arrangements(2):
+        sent = round_frames(2, boxes, 1, "2019", "sw", 0)
+        frames, step = sent["frames"], sent["frame_s"]
+        k = math.floor(frames[-1][0] / step)
+        if k < len(frames) - 1 and frames[k][2] != frames[-1][2]:
+            return 2, boxes
+    pytest.fail("no round 2 arrangement ends between two frames")
+
+
+def test_the_replay_ends_on_the_rounds_result(page):
+    """Jumped to its end, the replay draws the last frame: every delivered part in the outgoing
+    warehouse, as the result says; and the field names its machines and warehouses."""
+    round_no, boxes = _a_round_whose_end_falls_between_frames()
+    page.click("#tab-competition")
+    page.select_option("#c-round", str(round_no))
+    page.select_option("#c-boxes", boxes)
+    page.select_option("#c-agvs", "1")
+    page.click("#c-run")
+    _wait(page, f"hmi.round !== null && hmi.round.result.boxes === '{boxes}'")
+    page.evaluate("hmi.player.t = hmi.player.end")
+    _wait(page, "hmi.player.shown >= 0 && hmi.player.t === hmi.player.end")
+    page.wait_for_timeout(200)   # a few animation frames
+    shown, frames, result, field = page.evaluate(
+        "[hmi.player.shown, hmi.round.frames, hmi.round.result, hmi.round.field]")
+    assert shown == len(frames) - 1
+    outgoing = [p["at"] for p in field["places"] if p["kind"] == "outgoing"]
+    delivered = [part for part in frames[shown][2]
+                 if any(math.dist(part[:2], at) < 1e-3 for at in outgoing)]
+    assert len(delivered) == result["delivered"] == len(boxes)
+    assert {"machine A", "machine B", "incoming warehouse", "outgoing warehouse"} <= {
+        label["text"] for label in field["labels"]}
+    assert page.evaluate("hmi.player.view.scaleBarM") > 0
+    _screenshot(page, "hmi_round_end.png")
 
 
 def test_the_page_logged_no_errors(page):

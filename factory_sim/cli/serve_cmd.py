@@ -73,6 +73,7 @@ def cmd_serve(args) -> int:
         leak = check_leak(scenario, scenario.leak if leak is None else leak, source)
     amr = load_amr(args.robot)
     try:
+        from factory_sim.hmi.fleet_view import FleetView
         from factory_sim.hmi.server import ControlServer
         from factory_sim.hmi.session import PatrolSession
     except ModuleNotFoundError as err:
@@ -94,7 +95,11 @@ def cmd_serve(args) -> int:
               flush=True)
         print("factory-sim serve: press Ctrl-C to stop", file=sys.stderr, flush=True)
 
-    server = ControlServer(make_session, speed=args.speed, seed=args.seed)
+    def make_fleet():
+        return None if scenario.fleet is None else FleetView(scenario, source, args.seed)
+
+    server = ControlServer(make_session, speed=args.speed, seed=args.seed,
+                           make_fleet=make_fleet)
     try:
         asyncio.run(server.run(args.host, args.port, loopback=loopback, ready=ready))
     except OSError as err:

@@ -12,6 +12,7 @@ from functools import cache
 from factory_sim.competition import ROUND_TYPES, RULES, arrangements, run_round
 from factory_sim.config.shipped import load_layout
 from factory_sim.floor import Floor
+from factory_sim.floor_labels import area_labels
 from factory_sim.replay import Replay
 
 FRAME_S = 0.2
@@ -31,8 +32,8 @@ def choices() -> dict:
 
 
 def field_drawing(floor: Floor) -> dict:
-    """The sheet (centred on the origin), printed lines, walls, places and start areas, in
-    metres."""
+    """The sheet (centred on the origin), printed lines, walls, places, start areas (corners
+    and name) and the names of the machines and warehouses (`floor_labels`), in metres."""
     layout = floor.layout
     w, h = layout.sheet_m
     return {"bounds": [[-w / 2, -h / 2], [w / 2, h / 2]], "line_width": layout.line_width_m,
@@ -40,7 +41,8 @@ def field_drawing(floor: Floor) -> dict:
             "walls": [[*w.min, *w.max] for w in layout.walls],
             "places": [{"name": p.name, "kind": p.kind, "at": list(p.part_at)}
                        for p in floor.places.values()],
-            "starts": [[*s.area_min, *s.area_max] for s in floor.starts.values()]}
+            "starts": [[*s.area_min, *s.area_max, s.name] for s in floor.starts.values()],
+            "labels": [label.to_dict() for label in area_labels(floor)]}
 
 
 def round_frames(round_no: int, boxes: str, agvs: int, rules: str, start: str,

@@ -36,15 +36,18 @@ def _packed(grid: np.ndarray) -> str:
     return base64.b64encode(np.packbits(grid.astype(bool), axis=None).tobytes()).decode()
 
 
-def hello(session: PatrolSession, competition: dict) -> dict:
-    """Everything that does not change while the session runs: the floor, robot and sensors."""
+def hello(session: PatrolSession, competition: dict, fleet: dict | None = None) -> dict:
+    """Everything that does not change while the session runs: the floor, its working route
+    and AGVs' guide lines (`fleet_view.FleetView.drawing`, or None), robot and sensors."""
     sc = session.scenario
     return {
         "type": "hello", "v": VERSION,
         "scenario": {"name": sc.name, "bounds_min": list(sc.bounds_min),
                      "bounds_max": list(sc.bounds_max), "start": list(sc.start),
                      "obstacles": [[list(p) for p in ob.vertices()] for ob in sc.obstacles],
-                     "leak": None if session.leak_xy is None else list(session.leak_xy)},
+                     "leak": None if session.leak_xy is None else list(session.leak_xy),
+                     "route": _points(sc.route)},
+        "fleet": fleet,
         "robot": {"name": session.amr.name, "length_m": session.amr.length_m,
                   "width_m": session.amr.width_m},
         "sensors": list(session.sensors.names), "threshold": session.threshold,
@@ -83,9 +86,11 @@ def gas_field(session: PatrolSession) -> dict:
             "data": base64.b64encode(data.tobytes()).decode()}
 
 
-def state(session: PatrolSession, *, path, scan, paused: bool, speed: float) -> dict:
+def state(session: PatrolSession, *, path, scan, paused: bool, speed: float,
+          fleet: dict | None = None) -> dict:
     """One frame: pose, mode, gas, the path driven since the last frame, the new LIDAR scan's
-    hits (or null when there is none), the camera view, and the search so far."""
+    hits (or null when there is none), the camera view, the search so far, and the AGVs
+    (`fleet_view.FleetView.frame`, or null when the scenario has none)."""
     s = session
     leak_on = s.leak is not None and s.t_s >= s.leak.start_s
     view = forward_view(s.nav.segments, s.pose, s.leak.source_xy if leak_on else None)
@@ -106,4 +111,5 @@ def state(session: PatrolSession, *, path, scan, paused: bool, speed: float) -> 
                                              "start_s": round(s.leak.start_s, 3),
                                              "active": leak_on},
         "collisions": s.checker.collisions, "replans": s.nav.replans, "blocked": s.blocked,
+        "fleet": fleet,
     }

@@ -29,6 +29,7 @@ from factory_sim.missions.navigate import NavigationError
 
 from . import messages
 from .competition_view import choices, round_frames
+from .fleet_view import FleetView
 from .protocol import ProtocolError, parse
 from .routes import RouteLayer
 from .session import PatrolSession
@@ -53,14 +54,16 @@ log = logging.getLogger("factory_sim.hmi")
 class ControlServer:
     """The session, its clock and the browsers watching it.
 
-    `make_session` builds a fresh session (at start and on `restart`); `seed` is the
-    competition rounds' seed.
+    `make_session` builds a fresh session (at start and on `restart`), `make_fleet` the AGVs
+    shown beside it (None: the scenario has none); `seed` is the competition rounds' seed.
     """
 
     def __init__(self, make_session: Callable[[], PatrolSession], *, speed: float = 1.0,
-                 seed: int = 0) -> None:
-        self.make_session = make_session
+                 seed: int = 0, make_fleet: Callable[[], FleetView | None] = lambda: None
+                 ) -> None:
+        self.make_session, self.make_fleet = make_session, make_fleet
         self.session = self._adopt(make_session())
+        self.fleet = make_fleet()
         self.routes = RouteLayer(lambda: self.session, self._route_laid)
         self.speed, self.seed = float(speed), seed
         self.paused = self.failed = False
@@ -74,8 +77,18 @@ class ControlServer:
         self._competition = choices()
 
     def _adopt(self, session: PatrolSession) -> PatrolSession:
-        """A session whose routes the server lays off the loop; its route as a message."""
+        """A session whose routes the server lays off the loop, with the scenario's working
+        route in place (laid here: a shipped route takes about 10 ms); its route as a
+        message."""
         session.defer_routes = True
+        try:
+            for xy in session.scenario.route:
+                session.add_waypoint(xy)
+        except NavigationError as err:   # a route beyond the browser's budget: as far as it fits
+            log.warning("the scenario's route is cut short: %s", err)
+        if session.waypoints:
+            request = session.route_request()
+            session.install_route(request.version, *session.lay_route(request))
         self._route_text = json.dumps(messages.route(session), separators=(",", ":"))
         return session
 
@@ -137,13 +150,18 @@ class ControlServer:
         s = self.session
         scan = s.lidar.last if s.lidar.last is not self._sent_scan else None
         self._sent_scan = s.lidar.last
+        fleet = None if self.fleet is None else self.fleet.frame(s.t_s, s.alarm)
         frame = messages.state(s, path=self._path, scan=scan, paused=self.paused,
-                               speed=self.speed)
+                               speed=self.speed, fleet=fleet)
         self._path = []
         self._broadcast(frame)
         if s.nav.occupied is not self._sent_map and now - self._map_at >= MAP_EVERY_S:
             self._sent_map, self._map_at = s.nav.occupied, now
             self._broadcast(messages.grid(s))
+
+    def _hello(self) -> dict:
+        return messages.hello(self.session, self._competition,
+                              None if self.fleet is None else self.fleet.drawing())
 
     def _broadcast(self, message: dict) -> None:
         self._broadcast_text(json.dumps(message, separators=(",", ":")))
@@ -158,7 +176,7 @@ class ControlServer:
             s = self.session
             trail = messages.state(s, path=list(self._trail), scan=None, paused=self.paused,
                                    speed=self.speed)
-            for text in (json.dumps(messages.hello(s, self._competition)), self._route_text,
+            for text in (json.dumps(self._hello()), self._route_text,
                          json.dumps(messages.grid(s)), json.dumps(trail)):
                 await ws.send(text)
             async for data in ws:
@@ -207,10 +225,11 @@ class ControlServer:
             self.speed = float(msg["factor"])
         elif kind == "restart":
             self.session = self._adopt(self.make_session())
+            self.fleet = self.make_fleet()
             self.failed = False
             self._path, self._sent_scan, self._sent_map = [], None, None
             self._trail.clear()
-            self._broadcast(messages.hello(self.session, self._competition))
+            self._broadcast(self._hello())
             self._broadcast_text(self._route_text)
             self._broadcast(messages.grid(self.session))
         else:

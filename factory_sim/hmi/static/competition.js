@@ -5,6 +5,8 @@ const AGV_COLOURS = ["#ff7f0e", "#9467bd", "#8c564b", "#e377c2"];
 const PART_COLOURS = {R: "#d62728", G: "#2ca02c", B: "#1f77b4", "?": "#cccccc"};
 // Frame times are multiples of the step to a millisecond; this much of a step is rounding.
 const FRAME_TOLERANCE = 1e-6;
+// Room round the sheet (pixels) for the warehouses' names outside it and the scale bar.
+const FIELD_MARGIN = 40;
 
 export class RoundPlayer {
   constructor(canvas) {
@@ -17,7 +19,7 @@ export class RoundPlayer {
     this.round = round;
     this.t = 0;
     const [min, max] = round.field.bounds;
-    this.view = new View2D(this.canvas, min, max);
+    this.view = new View2D(this.canvas, min, max, FIELD_MARGIN, 0);
   }
   get end() {
     return this.round ? this.round.frames[this.round.frames.length - 1][0] : 0;
@@ -71,6 +73,23 @@ export class RoundPlayer {
       ctx.strokeRect(a, b, c - a, d - b);
     }
     ctx.setLineDash([]);
+    ctx.fillStyle = "#333";
+    ctx.font = "12px system-ui";
+    for (const [x0, y0, , y1, name] of field.starts) {   // on the area's outer side
+      const up = y0 + y1 > min[1] + max[1];
+      const [a, b] = view.px(x0, up ? y1 : y0);
+      ctx.fillText(`start ${name}`, a, up ? b - 4 : b + 14);
+    }
+    ctx.font = "bold 13px system-ui";
+    ctx.textAlign = "center";
+    for (const label of field.labels) {
+      const [u, v] = view.px(label.at[0], label.at[1]);
+      ctx.textBaseline = label.above ? "bottom" : "top";
+      ctx.fillText(label.text, u, label.above ? v - 4 : v + 4);
+    }
+    ctx.textAlign = "start";
+    ctx.textBaseline = "alphabetic";
+    view.scaleBar(ctx);
     for (const p of field.places) {
       const [u, v] = view.px(p.at[0], p.at[1]);
       ctx.strokeStyle = "#444";

@@ -2,17 +2,29 @@
 // path, the LIDAR hits, the search and the robot. World y points up; the canvas's down.
 
 export const SENSOR_COLOURS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd"];
+const AGV_FILL = "rgba(227, 119, 194, 0.85)";
+// A scale bar is about this share of the drawn floor's width, rounded to 1, 2 or 5 × 10^k m.
+const SCALE_SHARE = 0.2;
+const SCALE_STRIP = 22;
+
+// The longest 1, 2 or 5 × 10^k not above `most` (metres).
+export function niceLength(most) {
+  const ten = 10 ** Math.floor(Math.log10(most));
+  return [5, 2, 1].map((m) => m * ten).find((v) => v <= most) || ten;
+}
 
 export class View2D {
-  // A metres <-> pixels transform that fits `bounds` into the canvas with a margin.
-  constructor(canvas, min, max, margin = 14) {
+  // A metres <-> pixels transform that fits `bounds` into the canvas with a margin, and
+  // `below` more pixels under it (room for the scale bar, off the floor's own drawing).
+  constructor(canvas, min, max, margin = 14, below = SCALE_STRIP) {
     this.canvas = canvas;
     this.min = min;
     this.max = max;
     const w = max[0] - min[0], h = max[1] - min[1];
-    this.scale = Math.min((canvas.width - 2 * margin) / w, (canvas.height - 2 * margin) / h);
+    this.scale = Math.min((canvas.width - 2 * margin) / w,
+                          (canvas.height - 2 * margin - below) / h);
     this.ox = (canvas.width - this.scale * w) / 2;
-    this.oy = (canvas.height - this.scale * h) / 2;
+    this.oy = below + (canvas.height - below - this.scale * h) / 2;
   }
   px(x, y) {
     return [this.ox + (x - this.min[0]) * this.scale,
@@ -31,6 +43,25 @@ export class View2D {
       const [u, v] = this.px(x, y);
       if (i === 0) ctx.moveTo(u, v); else ctx.lineTo(u, v);
     });
+  }
+  // A scale bar just under the floor's south-west corner, labelled in metres (or
+  // millimetres); its length in metres is kept in `scaleBarM` for the page's tests.
+  scaleBar(ctx) {
+    const metres = niceLength(SCALE_SHARE * (this.max[0] - this.min[0]));
+    const [x, v] = this.px(this.min[0], this.min[1]);
+    const len = metres * this.scale, y = v + 14;
+    ctx.save();
+    ctx.strokeStyle = ctx.fillStyle = "#111";
+    ctx.lineWidth = 2;
+    ctx.beginPath();
+    ctx.moveTo(x, y - 5); ctx.lineTo(x, y); ctx.lineTo(x + len, y); ctx.lineTo(x + len, y - 5);
+    ctx.stroke();
+    ctx.font = "12px system-ui";
+    ctx.textBaseline = "middle";
+    ctx.fillText(metres >= 1 ? `${metres} m` : `${Math.round(metres * 1000)} mm`,
+                 x + len + 6, y - 2);
+    ctx.restore();
+    this.scaleBarM = metres;
   }
   // Draw an image whose row 0 is the south edge over the rectangle min..max.
   image(ctx, img, min, max) {
@@ -128,6 +159,21 @@ function robot(ctx, view, pose, size, fovDeg, teleop) {
   ctx.restore();
 }
 
+// The factory's AGVs: each body as the server places it (stopped ones outlined in red).
+function drawAgvs(ctx, view, fleet) {
+  ctx.fillStyle = AGV_FILL;
+  ctx.strokeStyle = fleet.stopped_at === null ? "#333" : "#c62828";
+  for (const body of fleet.bodies) {
+    if (!body) continue;
+    const corners = [];
+    for (let i = 0; i < body.length; i += 2) corners.push([body[i], body[i + 1]]);
+    view.polyline(ctx, corners);
+    ctx.closePath();
+    ctx.fill();
+    ctx.stroke();
+  }
+}
+
 // Draw everything the application knows about the patrol.
 export function drawFloor(canvas, app, show) {
   const ctx = canvas.getContext("2d");
@@ -148,6 +194,11 @@ export function drawFloor(canvas, app, show) {
     ctx.fill();
   }
   if (show.map && app.map) view.image(ctx, app.map.img, app.map.min, app.map.max);
+  const fleet = app.hello.fleet;
+  if (fleet) {
+    ctx.strokeStyle = "rgba(90, 90, 90, 0.35)";
+    for (const line of fleet.lines) { view.polyline(ctx, line); ctx.stroke(); }
+  }
   const st = app.state;
   if (app.route && app.route.route.length > 1) {
     const colour = app.route.clear ? "#2ca02c" : "#e07b00";   // orange: runs into an obstacle
@@ -174,7 +225,9 @@ export function drawFloor(canvas, app, show) {
     ctx.stroke();
     ctx.lineWidth = 1;
   }
+  view.scaleBar(ctx);
   if (!st) return;
+  if (st.fleet) drawAgvs(ctx, view, st.fleet);
   if (show.lidar && app.lidar) {
     ctx.fillStyle = "rgba(200, 0, 120, 0.8)";
     for (const [x, y] of app.lidar) {
