@@ -113,8 +113,13 @@ def tracks(log: list[dict], floor: Floor) -> dict[int, list[tuple[float, float]]
 
 
 def plot_round(result, floor: Floor, path: str | Path, robot: AgvConfig | None = None) -> None:
-    """Write a PNG of a competition round: tracks, part moves, where AGVs collided (bodies of
-    `robot`, the shipped AGV by default) and the score in the title."""
+    """Write a PNG of a competition round (`round_figure`)."""
+    round_figure(result, floor, robot).savefig(path, bbox_inches="tight")
+
+
+def round_figure(result, floor: Floor, robot: AgvConfig | None = None) -> Figure:
+    """A competition round: tracks, part moves, where AGVs collided (bodies of `robot`, the
+    shipped AGV by default) and the score in the title."""
     fig = Figure(figsize=(10.5, 6.2), dpi=120)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
@@ -157,4 +162,4 @@ def plot_round(result, floor: Floor, path: str | Path, robot: AgvConfig | None =
         if letter in moved:
             ax.plot([], [], color=PART_COLOURS[letter], lw=1.6, label=f"part moved, {name}")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.9)
-    fig.savefig(path, bbox_inches="tight")
+    return fig

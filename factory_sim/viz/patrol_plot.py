@@ -42,6 +42,11 @@ def _gapped(xy: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
+    """Write a PNG of one patrol (`patrol_figure`)."""
+    patrol_figure(scenario, result).savefig(path, bbox_inches="tight")
+
+
+def patrol_figure(scenario: ScenarioConfig, result) -> Figure:
     """One patrol: field colour map, obstacles, route, path coloured by phase, targets."""
     fig = Figure(figsize=(9, 7), dpi=110)
     FigureCanvasAgg(fig)
@@ -98,7 +103,7 @@ def plot_patrol(scenario: ScenarioConfig, result, path: str | Path) -> None:
                if d["found"] else "source not found"))
     ax.set_title(f"{scenario.name}, search {result.strategy}: {status}\n"
                  f"{d['path_length_m']:.1f} m driven, {d['collisions']} collisions, "
-                 f"{d['replans']} replans", fontsize=9)
+                 f"{d['replans']} replan{'' if d['replans'] == 1 else 's'}", fontsize=9)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8,
               facecolor="#cccccc")
-    fig.savefig(path, bbox_inches="tight")
+    return fig
