@@ -266,6 +266,8 @@ def test_the_server_greets_answers_bad_messages_and_keeps_going(gas_floor, amr):
         from websockets.asyncio.client import connect
         hello = await until("hello")
         preloaded = await until("route")
+        while not preloaded["route"]:   # the scenario's waypoints, then the route once laid
+            preloaded = await until("route")
         await ws.send("{oops")
         bad = await until("error")
         await ws.send(json.dumps({"type": "drive", "forward": 1, "turn": 0}))

@@ -10,6 +10,7 @@ import socket
 import threading
 import tracemalloc
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -178,6 +179,8 @@ def test_a_huge_integer_gets_an_error_reply_and_the_connection_lives_on(floor, a
                     errors.append(await _next(ws, "error"))
                 await ws.send(message("add_waypoint"))
                 route = await _next(ws, "route")
+                while route["waypoints"][-1:] != [[4.0, 1.0]]:   # after the scenario's own
+                    route = await _next(ws, "route")
             return errors, route
         finally:
             task.cancel()
@@ -185,7 +188,7 @@ def test_a_huge_integer_gets_an_error_reply_and_the_connection_lives_on(floor, a
     errors, route = asyncio.run(asyncio.wait_for(main(), 2 * WAIT_S))
     assert len(errors) == len(NUMERIC)
     assert all("integer of 401 digits is outside" in e["message"] for e in errors)
-    assert route["waypoints"] == [[4.0, 1.0]]
+    assert route["waypoints"] == [*map(list, floor.route), [4.0, 1.0]]
 
 
 class SlowLays(PatrolSession):
@@ -247,6 +250,35 @@ def test_a_browser_flooding_route_edits_leaves_the_others_their_frames(floor, am
     assert SlowLays.most_inside == 1 and 1 <= lays <= 3
 
 
+def test_the_scenarios_route_is_laid_off_the_loop(floor, amr):
+    """The working route a scenario brings is laid like an operator's: while its lay is held
+    the frames go on, and once it is done the browser gets it, from where the robot stands."""
+    from websockets.asyncio.client import connect
+    SlowLays.go.clear()
+
+    async def main():
+        _, task, port = await _serve(lambda: SlowLays(floor, amr))
+        try:
+            async with connect(f"ws://127.0.0.1:{port}/ws") as ws:
+                first = await _next(ws, "route")
+                frames = 0
+                while frames < 25:
+                    frames += (await _next(ws, "state"))["type"] == "state"
+                held = SlowLays.inside
+                SlowLays.go.set()
+                laid = await _next(ws, "route")
+                return first, frames, held, laid
+        finally:
+            SlowLays.go.set()
+            task.cancel()
+
+    first, frames, held, laid = asyncio.run(asyncio.wait_for(main(), 2 * WAIT_S))
+    assert held == 1 and frames == 25
+    assert first["waypoints"] == laid["waypoints"] == [list(p) for p in floor.route]
+    assert first["route"] == [] and np.allclose(laid["route"][0], floor.start)
+    assert len(laid["route"]) > 5 * len(floor.route)
+
+
 def test_a_restart_during_a_lay_lays_the_new_sessions_route(floor, amr):
     """The lay under way belongs to the old session: once it ends, the new session's edits
     are laid and only their route is sent."""
@@ -268,7 +300,7 @@ def test_a_restart_during_a_lay_lays_the_new_sessions_route(floor, amr):
                 await _next(ws, "error")
                 SlowLays.go.set()
                 routes = [await _next(ws, "route")]
-                while not routes[-1]["waypoints"]:
+                while routes[-1]["waypoints"][-1:] != [[3.0, 2.0]] or not routes[-1]["route"]:
                     routes.append(await _next(ws, "route"))
                 return routes
         finally:
@@ -276,7 +308,8 @@ def test_a_restart_during_a_lay_lays_the_new_sessions_route(floor, amr):
             task.cancel()
 
     routes = asyncio.run(asyncio.wait_for(main(), 2 * WAIT_S))
-    assert [r["waypoints"] for r in routes] == [[]] * (len(routes) - 1) + [[[3.0, 2.0]]]
+    assert not any([15.0, 1.0] in r["waypoints"] for r in routes)   # the old session's
+    assert routes[-1]["waypoints"] == [*map(list, floor.route), [3.0, 2.0]]
 
 
 def _upgrade(port, headers):

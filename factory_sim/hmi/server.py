@@ -77,18 +77,14 @@ class ControlServer:
         self._competition = choices()
 
     def _adopt(self, session: PatrolSession) -> PatrolSession:
-        """A session whose routes the server lays off the loop, with the scenario's working
-        route in place (laid here: a shipped route takes about 10 ms); its route as a
-        message."""
+        """A session whose routes the server lays off the loop, given the scenario's working
+        route as its waypoints (laid by `routes` once the loop runs); its route as a message."""
         session.defer_routes = True
         try:
             for xy in session.scenario.route:
                 session.add_waypoint(xy)
         except NavigationError as err:   # a route beyond the browser's budget: as far as it fits
             log.warning("the scenario's route is cut short: %s", err)
-        if session.waypoints:
-            request = session.route_request()
-            session.install_route(request.version, *session.lay_route(request))
         self._route_text = json.dumps(messages.route(session), separators=(",", ":"))
         return session
 
@@ -105,6 +101,7 @@ class ControlServer:
                          max_size=MAX_FRAME_BYTES, logger=log) as server:
             bound = server.sockets[0].getsockname()
             ready(host, bound[1])
+            self.routes.request()   # the scenario's route, if it has one
             await self._clock()
 
     # -- the clock -----------------------------------------------------------------------
@@ -232,6 +229,7 @@ class ControlServer:
             self._broadcast(self._hello())
             self._broadcast_text(self._route_text)
             self._broadcast(messages.grid(self.session))
+            self.routes.request()
         else:
             self._operate(kind, msg)
             if not self.session.route_current:
