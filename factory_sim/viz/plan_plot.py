@@ -36,11 +36,18 @@ def draw_map(ax, scenario: ScenarioConfig, frame, grid, start=None, goal=None) -
     ax.set_ylabel("y (m)")
 
 
+def _legend_below(ax) -> None:
+    """The legend under the map, where it hides no obstacle, wall or path."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8,
+              frameon=False)
+
+
 def draw_trip(ax, result, colour="#1f77b4", alpha=1.0, label=True) -> None:
     if result.path:
         xs, ys = np.array(result.path).T
+        # dashed over the driven line, so the plan shows where the robot kept to it
         ax.plot(xs, ys, "--", color="black" if label else colour, lw=1.0, alpha=alpha,
-                zorder=3, label="planned" if label else None)
+                zorder=5, label="planned" if label else None)
     if result.drive is not None:
         poses = result.drive.true_poses
         ax.plot(poses[:, 0], poses[:, 1], color=colour, lw=1.6, alpha=alpha, zorder=4,
@@ -61,8 +68,8 @@ def plot_plan(scenario: ScenarioConfig, result, path: str | Path) -> None:
         text += f"\ndriven {result.drive.distance_odometry_m:.2f} m in {result.drive.time_s:.1f} s"
     ax.set_title(f"{scenario.name}\n{text}", fontsize=9)
     ax.plot([], [], "s", color=GRID_COLOURS(1), label="kept clear for the robot's size")
-    ax.legend(loc="best", fontsize=8)
-    fig.savefig(path)
+    _legend_below(ax)
+    fig.savefig(path, bbox_inches="tight")
 
 
 def plot_unknown_map(scenario: ScenarioConfig, planner: str, result, path: str | Path) -> None:
@@ -87,8 +94,8 @@ def plot_unknown_map(scenario: ScenarioConfig, planner: str, result, path: str |
                  f"replans, {result.collisions} collisions", fontsize=9)
     ax.plot([], [], "s", color=MAPPED_COLOURS(1), label="mapped by the LIDAR")
     ax.plot([], [], "s", color=GRID_COLOURS(1), label="kept clear for the robot's size")
-    ax.legend(loc="best", fontsize=8)
-    fig.savefig(path)
+    _legend_below(ax)
+    fig.savefig(path, bbox_inches="tight")
 
 
 def plot_bench(scenario: ScenarioConfig, rows, path: str | Path) -> None:
@@ -122,5 +129,5 @@ def plot_route(scenario: ScenarioConfig, result, path: str | Path) -> None:
     ax.set_title(f"{scenario.name}: route {result.route_length_m:.2f} m, driven in "
                  f"{result.drive.time_s:.1f} s\ncross-track error mean {ct['mean'] * 100:.1f} cm,"
                  f" max {ct['max'] * 100:.1f} cm", fontsize=9)
-    ax.legend(loc="upper right", fontsize=8)
-    fig.savefig(path)
+    _legend_below(ax)
+    fig.savefig(path, bbox_inches="tight")
