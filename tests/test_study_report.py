@@ -171,6 +171,11 @@ def test_routes_keep_their_rows_and_many_go_to_several_files(tmp_path, figures):
         for legend in fig.legends:
             assert not any(overlaps(legend.get_window_extent(renderer),
                                     ax.get_window_extent(renderer)) for ax in axes)
+        bars = [ax for ax in fig.axes if ax not in axes]
+        assert len(bars) == len(axes)   # a colour bar beside each map, no taller than it
+        for ax, bar in zip(axes, bars, strict=True):
+            assert bar.get_window_extent(renderer).height <= \
+                ax.get_window_extent(renderer).height + 1
     assert drawn == list(routes.values())   # each row draws its own route
 
 

@@ -240,6 +240,7 @@ def _coverage_page(path: Path, meta: dict, panels, delay_norm, how: str) -> Path
     row_h = map_w * (y1 - y0) / (x1 - x0) + 0.7
     fig, axes = _new(len(panels), 2, 2 * map_w + 2.6, row_h * len(panels) + 1.3)
     undetected = False
+    bars = []
     for row, (label, members), scenario in zip(axes, panels, scenarios, strict=True):
         xy = np.array([g.params["leak"] for g in members], dtype=float)
         delay = np.array([g.metrics.get("detection_delay_s", NAN3)[0] for g in members])
@@ -261,9 +262,9 @@ def _coverage_page(path: Path, meta: dict, panels, delay_norm, how: str) -> Path
                 ax.scatter(xy[~seen, 0], xy[~seen, 1], marker="x", color="#d62728", s=40,
                            linewidths=1.8, zorder=6)
             ax.set_title(f"{what}{', ' + label if label else ''}", fontsize=9)
-        _draw_colorbar(fig, row[0], delay_norm, "viridis_r", "detection delay after the leak "
-                       "starts (s)")
-        _draw_colorbar(fig, row[1], Normalize(0.0, 100.0), "RdYlGn", "search success (%)")
+        bars.append((row[0], delay_norm, "viridis_r", "detection delay after the leak "
+                     "starts (s)"))
+        bars.append((row[1], Normalize(0.0, 100.0), "RdYlGn", "search success (%)"))
     handles = [Patch(color="#444444", label="obstacle"),
                Line2D([], [], color="#1f77b4", lw=1.2, label="working route"),
                Line2D([], [], marker="o", ls="", mfc="#bbbbbb", mec="black",
@@ -273,13 +274,24 @@ def _coverage_page(path: Path, meta: dict, panels, delay_norm, how: str) -> Path
                               label="leak never detected"))
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8,
                frameon=False)
+    _draw_colorbars(fig, bars)
     floors = _words(sorted({s.name for s in scenarios}))
     return _save(fig, path, f"leak positions on {floors}: {how}")
 
 
-def _draw_colorbar(fig, ax, norm, cmap, label: str) -> None:
+def _draw_colorbars(fig, bars) -> None:
+    """A colour bar beside each map, (ax, norm, cmap, label), as tall as the map: the layout
+    gives a bar its cell's height, taller than an equal-aspect floor, so the bars are drawn
+    once, measured against their maps and drawn again shrunk to fit."""
     from matplotlib.cm import ScalarMappable
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label=label, shrink=0.9)
+    made = [(ax, args, fig.colorbar(ScalarMappable(norm=args[0], cmap=args[1]), ax=ax,
+                                    label=args[2])) for ax, *args in bars]
+    fig.canvas.draw()
+    for ax, (norm, cmap, label), bar in made:
+        fit = ax.get_window_extent().height / bar.ax.get_window_extent().height
+        bar.remove()
+        fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label=label,
+                     shrink=min(1.0, 0.98 * fit))
 
 
 def _layout(g: Group) -> str:
