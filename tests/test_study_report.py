@@ -291,3 +291,16 @@ def test_a_round_studys_runs_say_which_arrangement_each_drew(tmp_path, figures, 
     assert len(rows) == 8
     assert all(len(r["boxes"]) == 4 and set(r["boxes"]) <= set("RGB") for r in rows)
     assert len({r["boxes"] for r in rows}) > 1   # the repeats draw different arrangements
+
+
+def test_a_strategy_slot_no_run_filled_says_so_rather_than_looking_like_zero(tmp_path, figures):
+    rows = patrol_rows(lambda p: p["search"] == "thesis", searches=("thesis", "gradient"),
+                       thresholds=(30,), noises=(1.0,))
+    for r in rows:   # only the strategy that succeeds has a search time
+        if r.params["search"] == "thesis":
+            r.metrics["search_time_s"] = 40.0 + len(r.params["search"])
+    plot_study(tmp_path, patrol_meta(tmp_path, ["search"]), rows)
+    fig = figures["strategies.png"]
+    notes = {ax.get_ylabel(): [t.get_text() for t in ax.texts] for ax in fig.axes}
+    assert notes["search time (s)"].count("no run\ngave one") == 1   # gradient's slot
+    assert notes["search success (%)"] == []   # a rate of 0 % is a value, not a gap

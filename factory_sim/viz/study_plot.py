@@ -353,9 +353,13 @@ def _strategies(path: Path, groups: list[Group], varied: list[str]) -> Path:
                         ests.append(_estimate(g, metric))
             m, lo, hi = (np.array([e[i] for e in ests]) * scale for i in range(3))
             ax.bar(xs, m, width=width, yerr=_spread(m, lo, hi), capsize=2, label=name)
+            for x in np.array(xs)[np.isnan(m)]:   # an empty slot is not a zero
+                ax.text(x, 0.0, "no run\ngave one", ha="center", va="bottom", fontsize=7,
+                        color="#444444", transform=ax.get_xaxis_transform())
             drawn += [*m, *lo, *hi]
         ax.set_xticks(range(len(clusters)), [c or "all" for c in clusters], rotation=30,
                       ha="right", fontsize=7)
+        ax.set_xlim(-0.5, len(clusters) - 0.5)   # every slot, the empty ones too
         ax.set_ylabel(title)
         ax.grid(axis="y", alpha=0.3)
         _constant(ax, drawn, metric, scale, bars=True)
