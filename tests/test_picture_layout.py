@@ -149,3 +149,17 @@ def test_the_animation_fills_its_frame(field):
     height, width = pixels.shape[:2]
     assert (right - left + 1) / width >= 0.95 and (bottom - top + 1) / height >= 0.95
     assert _inside(fig.axes[0].get_legend().get_window_extent(), fig.bbox)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_animation_ends_on_the_rounds_result(field, seed):
+    """The last frame comes after the last record (a drop ends after the last move)."""
+    for round_no, agvs, traffic in ((2, 3, "none"), (3, 2, "windows")):
+        result = run_round(round_no, None, agvs, traffic=traffic, seed=seed, floor=field)
+        log = list(result.event_log)
+        fig, draw, frames = animation_frames(log, field, score=score_at(result))
+        draw(frames - 1)
+        board = next(t for t in fig.axes[0].texts if t.get_text().startswith("score"))
+        assert board.get_text() == (f"score {result.score}/{result.max_score}  ·  delivered "
+                                    f"{result.delivered}/{len(result.boxes)}")
+        assert (frames - 1) * 1.0 >= max(r["t"] for r in log)

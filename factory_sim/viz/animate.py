@@ -59,7 +59,9 @@ def animation_frames(log: list[dict], floor: Floor, title: str = "", step_s: flo
             lines.append(f"collisions {sum(1 for o in overlaps if o.t <= t)}")
         return "\n".join(lines)
 
-    board.set_text(status(max(replay.end_s, 0.0)))   # the longest text, for the layout
+    # the last frame at or after the last record: a drop comes after the last move ends
+    end_s = max([replay.end_s, *(r["t"] for r in log)])
+    board.set_text(status(end_s))   # the longest text, for the layout
     fig.tight_layout()
     fit_to_content(fig)
 
@@ -78,7 +80,7 @@ def animation_frames(log: list[dict], floor: Floor, title: str = "", step_s: flo
             hits.set_data([o.x for o in overlaps if o.t <= t], [o.y for o in overlaps if o.t <= t])
         return [*dots, boxes, clock, board] + ([hits] if hits is not None else [])
 
-    return fig, draw, max(1, int(replay.end_s / step_s) + 2)
+    return fig, draw, max(1, int(end_s / step_s) + 2)
 
 
 def animate_run(log: list[dict], floor: Floor, path: str | Path, title: str = "",
