@@ -171,6 +171,11 @@ def test_routes_keep_their_rows_and_many_go_to_several_files(tmp_path, figures):
         for legend in fig.legends:
             assert not any(overlaps(legend.get_window_extent(renderer),
                                     ax.get_window_extent(renderer)) for ax in axes)
+        bars = [ax for ax in fig.axes if ax not in axes]
+        assert len(bars) == len(axes)   # a colour bar beside each map, no taller than it
+        for ax, bar in zip(axes, bars, strict=True):
+            assert bar.get_window_extent(renderer).height <= \
+                ax.get_window_extent(renderer).height + 1
     assert drawn == list(routes.values())   # each row draws its own route
 
 
@@ -214,8 +219,9 @@ def test_a_two_repeat_shift_report_keeps_its_intervals_possible(tmp_path, figure
         bars = [c for c in ax.collections if isinstance(c, LineCollection)]
         ys = np.concatenate([np.asarray(s)[:, 1] for c in bars for s in c.get_segments()])
         assert ys.min() >= 0
-        if ax.get_ylabel().startswith("utilisation"):
-            assert ys.max() <= 1
+        if ax.get_ylabel().startswith("utilisation"):   # in percent, as the table shows it
+            assert ax.get_ylabel() == "utilisation (%)"
+            assert 1 < ys.max() <= 100
 
 
 # --- 3. and 4. named values, constant panels, what the bars are ------------------------------
@@ -285,3 +291,16 @@ def test_a_round_studys_runs_say_which_arrangement_each_drew(tmp_path, figures, 
     assert len(rows) == 8
     assert all(len(r["boxes"]) == 4 and set(r["boxes"]) <= set("RGB") for r in rows)
     assert len({r["boxes"] for r in rows}) > 1   # the repeats draw different arrangements
+
+
+def test_a_strategy_slot_no_run_filled_says_so_rather_than_looking_like_zero(tmp_path, figures):
+    rows = patrol_rows(lambda p: p["search"] == "thesis", searches=("thesis", "gradient"),
+                       thresholds=(30,), noises=(1.0,))
+    for r in rows:   # only the strategy that succeeds has a search time
+        if r.params["search"] == "thesis":
+            r.metrics["search_time_s"] = 40.0 + len(r.params["search"])
+    plot_study(tmp_path, patrol_meta(tmp_path, ["search"]), rows)
+    fig = figures["strategies.png"]
+    notes = {ax.get_ylabel(): [t.get_text() for t in ax.texts] for ax in fig.axes}
+    assert notes["search time (s)"].count("no run\ngave one") == 1   # gradient's slot
+    assert notes["search success (%)"] == []   # a rate of 0 % is a value, not a gap

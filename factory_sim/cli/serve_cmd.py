@@ -84,7 +84,8 @@ def cmd_serve(args) -> int:
 
     def make_session():
         session = PatrolSession(scenario, amr, leak=leak, threshold=args.threshold,
-                                planner=args.planner, search=args.search, seed=args.seed)
+                                planner=args.planner, search=args.search, seed=args.seed,
+                                source=source)
         if args.leak_time is not None:
             session.trigger_leak(start_s=args.leak_time)
         return session

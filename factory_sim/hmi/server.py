@@ -29,6 +29,7 @@ from factory_sim.missions.navigate import NavigationError
 
 from . import messages
 from .competition_view import choices, round_frames
+from .fleet_view import FleetView
 from .protocol import ProtocolError, parse
 from .routes import RouteLayer
 from .session import PatrolSession
@@ -53,8 +54,8 @@ log = logging.getLogger("factory_sim.hmi")
 class ControlServer:
     """The session, its clock and the browsers watching it.
 
-    `make_session` builds a fresh session (at start and on `restart`); `seed` is the
-    competition rounds' seed.
+    `make_session` builds a fresh session (at start and on `restart`); the AGVs of its
+    scenario's fleet are shown beside it. `seed` is the competition rounds' seed.
     """
 
     def __init__(self, make_session: Callable[[], PatrolSession], *, speed: float = 1.0,
@@ -74,9 +75,17 @@ class ControlServer:
         self._competition = choices()
 
     def _adopt(self, session: PatrolSession) -> PatrolSession:
-        """A session whose routes the server lays off the loop; its route as a message."""
+        """A session whose routes the server lays off the loop, given the scenario's working
+        route as its waypoints (laid by `routes` once the loop runs); its route as a message."""
         session.defer_routes = True
+        try:
+            for xy in session.scenario.route:
+                session.add_waypoint(xy)
+        except NavigationError as err:   # a route beyond the browser's budget: as far as it fits
+            log.warning("the scenario's route is cut short: %s", err)
         self._route_text = json.dumps(messages.route(session), separators=(",", ":"))
+        fleet = session.model.fleet
+        self.fleet = None if fleet is None else FleetView(fleet)
         return session
 
     def _route_laid(self, text: str) -> None:
@@ -92,6 +101,7 @@ class ControlServer:
                          max_size=MAX_FRAME_BYTES, logger=log) as server:
             bound = server.sockets[0].getsockname()
             ready(host, bound[1])
+            self.routes.request()   # the scenario's route, if it has one
             await self._clock()
 
     # -- the clock -----------------------------------------------------------------------
@@ -137,13 +147,18 @@ class ControlServer:
         s = self.session
         scan = s.last_scan if s.last_scan is not self._sent_scan else None
         self._sent_scan = s.last_scan
+        fleet = None if self.fleet is None else self.fleet.frame()
         frame = messages.state(s, path=self._path, scan=scan, paused=self.paused,
-                               speed=self.speed)
+                               speed=self.speed, fleet=fleet)
         self._path = []
         self._broadcast(frame)
         if s.nav.occupied is not self._sent_map and now - self._map_at >= MAP_EVERY_S:
             self._sent_map, self._map_at = s.nav.occupied, now
             self._broadcast(messages.grid(s))
+
+    def _hello(self) -> dict:
+        return messages.hello(self.session, self._competition,
+                              None if self.fleet is None else self.fleet.drawing())
 
     def _broadcast(self, message: dict) -> None:
         self._broadcast_text(json.dumps(message, separators=(",", ":")))
@@ -158,7 +173,7 @@ class ControlServer:
             s = self.session
             trail = messages.state(s, path=list(self._trail), scan=None, paused=self.paused,
                                    speed=self.speed)
-            for text in (json.dumps(messages.hello(s, self._competition)), self._route_text,
+            for text in (json.dumps(self._hello()), self._route_text,
                          json.dumps(messages.grid(s)), json.dumps(trail)):
                 await ws.send(text)
             async for data in ws:
@@ -210,9 +225,10 @@ class ControlServer:
             self.failed = False
             self._path, self._sent_scan, self._sent_map = [], None, None
             self._trail.clear()
-            self._broadcast(messages.hello(self.session, self._competition))
+            self._broadcast(self._hello())
             self._broadcast_text(self._route_text)
             self._broadcast(messages.grid(self.session))
+            self.routes.request()
         else:
             self._operate(kind, msg)
             if not self.session.route_current:

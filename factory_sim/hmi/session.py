@@ -63,9 +63,9 @@ class PatrolSession:
                  threshold: float | None = None, planner: str = "wastar",
                  search: str = DEFAULT_STRATEGY, seed: int = 0, settle_s: float = SETTLE_S,
                  plume: PlumeConfig | None = None, gas: GasArrayConfig | None = None,
-                 lidar: LidarConfig | None = None) -> None:
+                 lidar: LidarConfig | None = None, source: str = "<scenario>") -> None:
         self.scenario, self.amr = scenario, amr
-        self.model = PatrolModel(scenario, amr, leak=leak, leak_time_s=math.inf,
+        self.model = PatrolModel(scenario, amr, leak=leak, leak_time_s=math.inf, source=source,
                                  threshold=threshold, route=(), planner=planner, search=search,
                                  seed=seed, max_time_s=None, settle_s=settle_s, plume=plume,
                                  gas=gas, lidar=lidar, end_when_done=False, keep_trace=False,

@@ -32,6 +32,9 @@ HEADLINE = {
 RATES = ("detected", "success", "full_score", "finished")
 #: metrics that are shares of a whole: between 0 and 1 like the rates
 FRACTIONS = ("utilisation",)
+#: what a reader sees (tables, plots, summary lines) in percent; the CSV, JSON and store keep
+#: the fractions, and every time is in seconds throughout (docs/studies.md, "Units")
+PERCENT = RATES + FRACTIONS
 #: counts, times, distances and delays: never below 0
 NON_NEGATIVE = ("score", "max_score", "time_s", "delivered", "collisions", "deadlocks",
                 "distance_m", "events", "throughput_per_h", "throughput_per_agv_h", "waiting_s",
@@ -168,9 +171,9 @@ def _counts(g: Group) -> str:
 
 
 def _metric_cell(name: str, g: Group) -> str:
-    """A metric's mean and interval; rates in percent."""
+    """A metric's mean and interval; rates and shares in percent."""
     est = g.metrics.get(name, (math.nan,) * 3)
-    rate = name in RATES
+    rate = name in PERCENT
     return (format_interval(est, 1 if rate else 2, 100 if rate else 1)
             + (" %" if rate and not math.isnan(est[0]) else ""))
 

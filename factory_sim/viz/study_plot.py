@@ -20,7 +20,7 @@ from matplotlib.ticker import MaxNLocator
 from factory_sim.study.params import PatrolParams
 from factory_sim.study.report import (
     HEADLINE,
-    RATES,
+    PERCENT,
     Group,
     fleet_knees,
     metric_range,
@@ -77,6 +77,11 @@ def _intervals(groups: list[Group]) -> str:
     return "one run per point, no intervals"
 
 
+def _scale(metric: str) -> float:
+    """What a metric's stored value is multiplied by on a plot: 100 for those shown in %."""
+    return 100.0 if metric in PERCENT else 1.0
+
+
 def _errorbars(ax, xs, ests, scale=1.0, **style):
     m = np.array([e[0] for e in ests]) * scale
     lo = np.array([e[1] for e in ests]) * scale
@@ -111,7 +116,7 @@ def _constant(ax, values, metric: str, scale: float = 1.0, bars: bool = False) -
         y0, y1 = max(c - half, low), min(c + half, high)
     pad = 0.05 * (y1 - y0)
     ax.set_ylim(y0 - pad if c <= y0 else y0, y1 + pad if c >= y1 else y1)
-    text = f"{c:g}" + (" %" if metric in RATES else "")
+    text = f"{c:g}" + (" %" if metric in PERCENT else "")
     ax.text(0.5, 0.62, f"constant: {text}", transform=ax.transAxes, ha="center", va="center",
             fontsize=9, color="#444444",
             bbox={"boxstyle": "round", "fc": "white", "ec": "#bbbbbb", "alpha": 0.9})
@@ -131,7 +136,7 @@ def _new(rows: int, cols: int, width: float, height: float):
 
 
 def _fleet(path: Path, kind: str, groups: list[Group], varied: list[str]) -> Path:
-    panels = (("throughput_per_h", "parts per hour"), ("utilisation", "utilisation (busy share)"),
+    panels = (("throughput_per_h", "parts per hour"), ("utilisation", "utilisation (%)"),
               ("waiting_s", "waiting per AGV (s)")) if kind == "shift" else (
               ("time_s", "round time (s)"), ("score", "score"), ("collisions", "collisions"))
     fig, axes = _new(1, len(panels), 5 * len(panels), 4.2)
@@ -142,7 +147,7 @@ def _fleet(path: Path, kind: str, groups: list[Group], varied: list[str]) -> Pat
         xs = [g.params["agvs"] for g in line]
         for ax, (metric, _) in zip(axes[0], panels, strict=True):
             drawn[metric] += _errorbars(ax, xs, [_estimate(g, metric) for g in line],
-                                        label=label or None)
+                                        _scale(metric), label=label or None)
         if knees.get(label) is not None:
             axes[0][0].axvline(knees[label], color="#888888", ls="--", lw=1)
             axes[0][0].annotate(f"another AGV adds < {10:.0f} % of a lone one's\n"
@@ -154,7 +159,7 @@ def _fleet(path: Path, kind: str, groups: list[Group], varied: list[str]) -> Pat
         ax.set_xlabel("AGVs")
         ax.set_ylabel(title)
         ax.grid(alpha=0.3)
-        _constant(ax, drawn[metric], metric)
+        _constant(ax, drawn[metric], metric, _scale(metric))
     if any(ax.get_legend_handles_labels()[1] for ax in axes[0]):
         axes[0][0].legend(fontsize=8)
     return _save(fig, path, f"fleet size: {_intervals(groups)}")
@@ -235,6 +240,7 @@ def _coverage_page(path: Path, meta: dict, panels, delay_norm, how: str) -> Path
     row_h = map_w * (y1 - y0) / (x1 - x0) + 0.7
     fig, axes = _new(len(panels), 2, 2 * map_w + 2.6, row_h * len(panels) + 1.3)
     undetected = False
+    bars = []
     for row, (label, members), scenario in zip(axes, panels, scenarios, strict=True):
         xy = np.array([g.params["leak"] for g in members], dtype=float)
         delay = np.array([g.metrics.get("detection_delay_s", NAN3)[0] for g in members])
@@ -256,9 +262,9 @@ def _coverage_page(path: Path, meta: dict, panels, delay_norm, how: str) -> Path
                 ax.scatter(xy[~seen, 0], xy[~seen, 1], marker="x", color="#d62728", s=40,
                            linewidths=1.8, zorder=6)
             ax.set_title(f"{what}{', ' + label if label else ''}", fontsize=9)
-        _draw_colorbar(fig, row[0], delay_norm, "viridis_r", "detection delay after the leak "
-                       "starts (s)")
-        _draw_colorbar(fig, row[1], Normalize(0.0, 100.0), "RdYlGn", "search success (%)")
+        bars.append((row[0], delay_norm, "viridis_r", "detection delay after the leak "
+                     "starts (s)"))
+        bars.append((row[1], Normalize(0.0, 100.0), "RdYlGn", "search success (%)"))
     handles = [Patch(color="#444444", label="obstacle"),
                Line2D([], [], color="#1f77b4", lw=1.2, label="working route"),
                Line2D([], [], marker="o", ls="", mfc="#bbbbbb", mec="black",
@@ -268,13 +274,24 @@ def _coverage_page(path: Path, meta: dict, panels, delay_norm, how: str) -> Path
                               label="leak never detected"))
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8,
                frameon=False)
+    _draw_colorbars(fig, bars)
     floors = _words(sorted({s.name for s in scenarios}))
     return _save(fig, path, f"leak positions on {floors}: {how}")
 
 
-def _draw_colorbar(fig, ax, norm, cmap, label: str) -> None:
+def _draw_colorbars(fig, bars) -> None:
+    """A colour bar beside each map, (ax, norm, cmap, label), as tall as the map: the layout
+    gives a bar its cell's height, taller than an equal-aspect floor, so the bars are drawn
+    once, measured against their maps and drawn again shrunk to fit."""
     from matplotlib.cm import ScalarMappable
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label=label, shrink=0.9)
+    made = [(ax, args, fig.colorbar(ScalarMappable(norm=args[0], cmap=args[1]), ax=ax,
+                                    label=args[2])) for ax, *args in bars]
+    fig.canvas.draw()
+    for ax, (norm, cmap, label), bar in made:
+        fit = ax.get_window_extent().height / bar.ax.get_window_extent().height
+        bar.remove()
+        fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label=label,
+                     shrink=min(1.0, 0.98 * fit))
 
 
 def _layout(g: Group) -> str:
@@ -336,9 +353,13 @@ def _strategies(path: Path, groups: list[Group], varied: list[str]) -> Path:
                         ests.append(_estimate(g, metric))
             m, lo, hi = (np.array([e[i] for e in ests]) * scale for i in range(3))
             ax.bar(xs, m, width=width, yerr=_spread(m, lo, hi), capsize=2, label=name)
+            for x in np.array(xs)[np.isnan(m)]:   # an empty slot is not a zero
+                ax.text(x, 0.0, "no run\ngave one", ha="center", va="bottom", fontsize=7,
+                        color="#444444", transform=ax.get_xaxis_transform())
             drawn += [*m, *lo, *hi]
         ax.set_xticks(range(len(clusters)), [c or "all" for c in clusters], rotation=30,
                       ha="right", fontsize=7)
+        ax.set_xlim(-0.5, len(clusters) - 0.5)   # every slot, the empty ones too
         ax.set_ylabel(title)
         ax.grid(axis="y", alpha=0.3)
         _constant(ax, drawn, metric, scale, bars=True)
@@ -369,17 +390,17 @@ def _per_value(path: Path, meta: dict, groups: list[Group], varied: list[str]) -
         else:
             xs = [(ticks.index(show(g.params[axis])) if axis else 0) + offset for g in line]
         for ax, metric in zip(axes[0], metrics, strict=True):
-            scale = 100 if metric in RATES else 1
-            drawn[metric] += _errorbars(ax, xs, [_estimate(g, metric) for g in line], scale,
+            drawn[metric] += _errorbars(ax, xs, [_estimate(g, metric) for g in line],
+                                        _scale(metric),
                                         label=label or None, ls="-" if numeric else "none")
     for ax, metric in zip(axes[0], metrics, strict=True):
         if not numeric:
             ax.set_xticks(range(len(ticks)), ticks)
             ax.set_xlim(-0.5, len(ticks) - 0.5)
         ax.set_xlabel(axis or "")
-        ax.set_ylabel(metric + (" (%)" if metric in RATES else ""))
+        ax.set_ylabel(metric + (" (%)" if metric in PERCENT else ""))
         ax.grid(alpha=0.3)
-        _constant(ax, drawn[metric], metric, 100 if metric in RATES else 1)
+        _constant(ax, drawn[metric], metric, _scale(metric))
     handles, labels = axes[0][0].get_legend_handles_labels()
     if labels:
         fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4),
