@@ -16,8 +16,9 @@ from factory_sim.cli import main
 from factory_sim.cli.progress import progress_bar
 from factory_sim.search import STRATEGIES
 
-LINE = re.compile(r"^(?P<label>.+): (?P<done>\d+)/(?P<total>\d+), (?:(?P<elapsed>\d+:\d\d) "
-                  r"elapsed(?:, (?P<left>\d+:\d\d) left)?|done in (?P<took>\d+:\d\d))$")
+CLOCK = r"(?:\d+:)?\d+:\d\d"   # [h:]m:ss
+LINE = re.compile(rf"^(?P<label>.+): (?P<done>\d+)/(?P<total>\d+), (?:(?P<elapsed>{CLOCK}) "
+                  rf"elapsed(?:, (?P<left>{CLOCK}) left)?|done in (?P<took>{CLOCK}))$")
 TINY_STUDY = ("name: tiny\nkind: round\nseed: 4\nrepeats: 3\nfixed: {round: 3}\n"
               "grid: {agvs: [1, 2]}\n")
 
@@ -36,8 +37,10 @@ class Terminal(io.StringIO):
 
 
 def seconds(text: str) -> int:
-    minutes, secs = text.split(":")
-    return int(minutes) * 60 + int(secs)
+    total = 0
+    for part in text.split(":"):
+        total = total * 60 + int(part)
+    return total
 
 
 @settings(max_examples=60, deadline=None)
