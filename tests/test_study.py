@@ -9,6 +9,7 @@ import os
 import random
 import shutil
 import signal
+import socket
 import sqlite3
 import subprocess
 import sys
@@ -310,12 +311,18 @@ def test_a_shipped_study_runs_and_reports_with_its_plot(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_an_unreachable_dask_scheduler_is_one_line(tmp_path, capsys):
+def test_an_unreachable_dask_scheduler_is_one_line_and_leaves_no_folder(tmp_path, capsys):
+    """A local port nothing listens on: Dask tries for its 10 s and gives up."""
     pytest.importorskip("distributed")
     path = write(tmp_path, SMALL_SHIFT)
-    code = main(["study", str(path), "-o", str(tmp_path / "out"), "--dask", "tcp://127.0.0.1:9"])
+    with socket.socket() as s:   # a port free a moment ago, closed now
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    code = main(["study", str(path), "-o", str(tmp_path / "results" / "out"), "--dask",
+                 f"tcp://127.0.0.1:{port}"])
     err = capsys.readouterr().err
     assert code == 2 and "cannot reach the scheduler" in err and err.count("\n") == 1
+    assert not (tmp_path / "results").exists()
 
 
 # --- reports -------------------------------------------------------------------------------

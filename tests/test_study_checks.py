@@ -159,6 +159,30 @@ def test_an_unreachable_scheduler_leaves_a_folders_plan_as_it_was(tmp_path, caps
     assert plan_seeds(out) == seeds
 
 
+@pytest.mark.parametrize("existing", [False, True])
+def test_an_unreachable_scheduler_leaves_no_folder_or_store_behind(tmp_path, capsys,
+                                                                    monkeypatch, existing):
+    """Into folders the study makes, none is left; into an empty folder of the user's, the
+    folder stays and stays empty."""
+    distributed = pytest.importorskip("distributed")
+    path = write(tmp_path, SHIFTS)
+    top = tmp_path / "new"
+    out = top / "deeper" / "out"
+    if existing:
+        out.mkdir(parents=True)
+
+    def refuse(*args, **kwargs):
+        raise OSError("connection refused")
+
+    monkeypatch.setattr(distributed, "Client", refuse)
+    assert main(["study", str(path), "-o", str(out), "--dask", "tcp://127.0.0.1:9"]) == 2
+    assert "cannot reach the scheduler" in capsys.readouterr().err
+    if existing:
+        assert out.is_dir() and list(out.iterdir()) == []
+    else:
+        assert not top.exists()
+
+
 # --- 5. another seed into a folder says what happens to the earlier seed's runs ------------
 
 def test_another_seed_into_a_folder_says_the_earlier_runs_are_kept_but_not_reported(

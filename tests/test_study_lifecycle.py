@@ -8,6 +8,7 @@ import contextlib
 import fcntl
 import os
 import random
+import re
 import signal
 import sqlite3
 import subprocess
@@ -192,3 +193,66 @@ def test_sigterm_or_sighup_stops_the_study_cleanly_and_it_resumes(
             "command again to finish"]
     assert any(busy for busy, *_ in outcomes)
     assert runs_of(out) == uninterrupted
+
+
+#: a study long enough under Dask to be interrupted at either moment
+DASK_STUDY = STUDY.replace("repeats: 50", "repeats: 100")
+
+
+def ctrl_c_under_dask(out: Path, moment) -> tuple[int, str]:
+    """Start `study --dask local` as a terminal starts a command, in a process group of its
+    own, and press Ctrl-C (SIGINT to the whole group) once `moment(pid)` holds; the exit code
+    and stderr, once every process of the group is gone."""
+    out.parent.joinpath("study.yaml").write_text(DASK_STUDY)
+    script = Path(sys.executable).with_name("factory-sim")   # the command users type
+    command = ([str(script)] if script.exists() else [sys.executable, "-m", "factory_sim.cli"])
+    err_file = out.parent / "stderr.txt"
+    with err_file.open("wb") as err_out:
+        proc = subprocess.Popen([*command, "study", str(out.parent / "study.yaml"), "-o",
+                                 str(out), "--dask", "local", "--workers", "2"],
+                                stdout=subprocess.DEVNULL, stderr=err_out,
+                                start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not moment(proc.pid) and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert proc.poll() is None, "the study ended before Ctrl-C"
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(timeout=60)
+        deadline = time.monotonic() + GONE_WITHIN_S
+        while time.monotonic() < deadline and group_alive(proc.pid):
+            time.sleep(0.05)
+        assert not group_alive(proc.pid), "a Dask worker outlived its study"
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    return proc.returncode, err_file.read_text()
+
+
+def group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+        return True
+    except ProcessLookupError:
+        return False
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("when", ["starting", "running"])
+def test_ctrl_c_under_a_local_dask_cluster_is_one_line(tmp_path, when):
+    """Ctrl-C reaches the Dask workers too. Whether it comes while the cluster starts (its
+    workers spawned, none ready) or while runs are stored, the study says in one line how many
+    runs it kept, exits 130, and no process of it is left."""
+    pytest.importorskip("distributed")
+    out = tmp_path / "out"
+    if when == "starting":
+        def moment(pid):
+            return bool(children(pid)) and stored_count(out) == 0
+    else:
+        def moment(_pid):
+            return stored_count(out) > 0
+    code, err = ctrl_c_under_dask(out, moment)
+    lines = err.strip().splitlines()
+    assert code == 128 + signal.SIGINT and len(lines) == 1, err
+    assert re.fullmatch(r"factory-sim: interrupted with \d+ of 400 runs stored; run the same "
+                        r"command again to finish", lines[0]), err

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+import factory_sim.spawned  # noqa: F401  (first: a spawned worker ignores Ctrl-C from its start)
 from factory_sim import __version__
 from factory_sim.competition import RoundError
 from factory_sim.config import ConfigError

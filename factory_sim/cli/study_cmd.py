@@ -7,12 +7,12 @@ import json
 import os
 import signal
 import sys
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 
 from factory_sim.limits import MAX_SEED
 from factory_sim.study import ResultStore, load_study, run_study
-from factory_sim.study.execute import WorkerLost, check_backend
+from factory_sim.study.execute import StudyError, WorkerLost, check_backend
 from factory_sim.study.report import fleet_knees, summarise, table, write_csvs
 from factory_sim.study.store import STORE_NAME
 
@@ -78,6 +78,8 @@ def cmd_study(args) -> int:
             print(f"{study.name}: {len(study.runs)} {study.kind} runs, {stored} already stored "
                   f"in {args.output}")
         return 0
+    made = _folders_made_for(Path(args.output))
+    new_store = not (Path(args.output) / STORE_NAME).exists()
     with ResultStore(args.output) as store, _stopped_by_signals():
         bar = progress_bar(f"{study.name}")
         try:
@@ -90,6 +92,10 @@ def cmd_study(args) -> int:
         except WorkerLost as err:
             _say_stored(store, study, bar, f"error: {err}")
             return 2
+        except StudyError:   # the cluster was not reached: the store is as it was opened
+            store.close()
+            _remove_unused(Path(args.output), new_store, made)
+            raise
     if args.json:
         print(json.dumps({"study": study.name, "kind": study.kind, "runs": progress.total,
                           "stored_before": progress.already_stored, "ran": progress.ran,
@@ -99,6 +105,26 @@ def cmd_study(args) -> int:
     print(f"{study.name}: {progress.total} runs, {progress.already_stored} were stored, "
           f"ran {progress.ran}{failed}; results in {args.output}")
     return 0
+
+
+def _folders_made_for(folder: Path) -> list[Path]:
+    """The folders that opening a result store in `folder` creates, deepest first."""
+    made = []
+    while not folder.exists() and folder != folder.parent:
+        made.append(folder)
+        folder = folder.parent
+    return made
+
+
+def _remove_unused(folder: Path, new_store: bool, made: list[Path]) -> None:
+    """Remove what a study that stored nothing made: the empty store, if it was new, and the
+    folders made for it, unless something else was put in them meanwhile."""
+    if new_store:
+        for name in (STORE_NAME, f"{STORE_NAME}-wal", f"{STORE_NAME}-shm"):
+            (folder / name).unlink(missing_ok=True)
+    for made_folder in made:
+        with suppress(OSError):
+            made_folder.rmdir()
 
 
 def _say_stored(store: ResultStore, study, bar, how: str) -> None:

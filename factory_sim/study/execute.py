@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import signal
 import sys
 import threading
 from collections.abc import Callable
@@ -191,22 +192,46 @@ def _connect(address: str, workers: int):
     cluster = None
     try:
         if address == "local":
-            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
-                                               processes=True, dashboard_address=None,
-                                               silence_logs=logging.ERROR)
+            with _ctrl_c_held():
+                cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                                   processes=True, dashboard_address=None,
+                                                   silence_logs=logging.ERROR,
+                                                   preload=["factory_sim.spawned"])
             client = distributed.Client(cluster)
         else:
             client = distributed.Client(address, timeout="10s")
-    except (OSError, TimeoutError, ValueError) as err:
+    except BaseException as err:
         if cluster is not None:
             cluster.close()
-        raise StudyError(f"--dask: cannot reach the scheduler at {address}: {err}") from None
+        if isinstance(err, OSError | TimeoutError | ValueError):
+            raise StudyError(f"--dask: cannot reach the scheduler at {address}: {err}") from None
+        raise
     try:
         yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+@contextmanager
+def _ctrl_c_held():
+    """Take a Ctrl-C pressed while a local cluster starts once it is up. Interrupted half-way,
+    the cluster is left to Dask's exit handler, which fails on the workers still starting and
+    prints its traceback; once up, it is closed as after any interrupt. (Its worker processes
+    ignore Ctrl-C: `factory_sim.spawned`.)"""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield
+        return
+    pressed = []
+    signal.signal(signal.SIGINT, lambda *_: pressed.append(True))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if pressed:
+        raise KeyboardInterrupt
 
 
 def _run_dask(kind: str, runs: list[Run], client, finished) -> None:
