@@ -2,8 +2,8 @@
 
     python benchmarks/bench_hil_rounds.py [--start sw|ne] [--workers 2] [--garble 0.01]
 
-Plays round 1, the 15 arrangements of round 2 and the 81 of round 3 (`make -C firmware host`,
-or `make -C firmware hil-ne` for the NE start, first) and prints how many finished with the
+Plays round 1, the 15 arrangements of round 2 and the 81 of round 3 (the host build is made
+on first use, as `round --firmware host` makes it) and prints how many finished with the
 maximum score, the slowest round, and the rounds that did not. With `--garble`, that fraction
 of the link's bytes is garbled each way (seeded by the round's place in the list), and each
 round is also compared with its clean run.

@@ -4,9 +4,9 @@
 
 Each seed draws a round-3 arrangement (as `factory-sim round 3 --seed N` does) and the slip of
 each wheel at every 40 ms step; the host build of the firmware drives the kit robot through
-the round (`make -C firmware host` first); `--mismatch` makes the right motor that much
-faster. Prints a Markdown table: per slip, the rounds finished with the maximum score, the
-mean score, and the mean time of the finished rounds.
+the round (made on first use, as `round --firmware host` makes it); `--mismatch` makes the
+right motor that much faster. Prints a Markdown table: per slip, the rounds finished with the
+maximum score, the mean score, and the mean time of the finished rounds.
 """
 
 from __future__ import annotations

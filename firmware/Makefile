@@ -65,6 +65,8 @@ endef
 avr: $(BUILD)/avr/firmware.hex $(BUILD)/avr/hil.hex
 	$(call size_report,$(BUILD)/avr/firmware.elf)
 	$(call size_report,$(BUILD)/avr/hil.elf)
+	@echo "(the budgets, FLASH_BUDGET and RAM_BUDGET, are this project's: half of the" \
+	  "ATmega328P's 32 KB of flash and 2 KB of RAM)"
 
 AVR_FLAGS = $(WARN) -Os -mmcu=$(MCU) -DF_CPU=$(F_CPU) -ffunction-sections -fdata-sections \
 	  -Wl,--gc-sections $(INCLUDES)

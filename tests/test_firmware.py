@@ -229,3 +229,4 @@ def test_the_avr_image_builds_within_budget(tmp_path):
     assert text + data <= FLASH_BUDGET
     assert data + bss <= RAM_BUDGET
     assert (tmp_path / "avr" / "firmware.hex").read_text().startswith(":")
+    assert "half of the ATmega328P's 32 KB of flash and 2 KB of RAM" in out   # whose budgets

@@ -37,23 +37,17 @@ needs_simavr = pytest.mark.skipif(
     "simavr libsimavr-dev libelf-dev); set FACTORY_SIM_REQUIRE_AVR=1 to fail instead")
 
 
-def make(*args) -> None:
-    p = subprocess.run(["make", "--no-print-directory", "-C", str(FIRMWARE), *args],
-                       capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout + p.stderr
-
-
 @pytest.fixture(scope="module")
 def firmware_dir(tmp_path_factory):
-    """A firmware folder with the HiL host builds of both starts, as `make` lays them out."""
+    """A build cache with the HiL host builds of both starts."""
     root = tmp_path_factory.mktemp("firmware")
-    make("host", f"BUILD={root / 'build'}")
-    make("hil-ne", f"BUILD={root / 'build'}", f"FACTORY_SIM={sys.executable} -m factory_sim.cli")
+    for start in ("sw", "ne"):
+        builds.firmware_command("host", start, root)
     return root
 
 
 def hil(firmware_dir: Path, start: str = "sw") -> list[str]:
-    return [str(builds.host_binary(start, firmware_dir))]
+    return builds.firmware_command("host", start, firmware_dir)
 
 
 # --- the line sensors ----------------------------------------------------------------------
@@ -230,34 +224,63 @@ def test_a_firmware_that_is_no_build_is_a_one_line_error(capsys):
     assert err.count("\n") == 1 and "use host or avr" in err
 
 
-def test_a_missing_build_says_how_to_make_it(capsys, monkeypatch, tmp_path):
-    monkeypatch.setattr(builds, "FIRMWARE_DIR", tmp_path)
+def test_firmware_sources_that_are_not_there_are_a_one_line_error(capsys, monkeypatch,
+                                                                  tmp_path):
+    monkeypatch.setattr(builds, "SOURCES", tmp_path / "nowhere")
     assert main(["round", "3", "--firmware", "host", "--start", "ne"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "make -C firmware hil-ne" in err
+    assert err.count("\n") == 1 and "no firmware sources at" in err and "nowhere" in err
 
 
 @needs_host_tools
-def test_the_command_runs_a_round_in_the_loop(capsys, monkeypatch, firmware_dir, tmp_path):
-    """Same JSON keys as the floor simulation's round, plus what the link saw; a plot of the
-    track."""
-    monkeypatch.setattr(builds, "FIRMWARE_DIR", firmware_dir)
+def test_the_command_runs_a_round_in_the_loop(capsys, firmware_dir, tmp_path):
+    """Same JSON keys as the floor simulation's round, plus what the link saw, the firmware
+    `finished`; a plot of the track."""
     png = tmp_path / "r3.png"
     assert main(["round", "3", "--boxes", "RGBB", "--firmware", "host", "--json",
-                 "--plot", str(png)]) == 0
+                 "--firmware-build", str(firmware_dir), "--plot", str(png)]) == 0
     got = json.loads(capsys.readouterr().out)
     assert set(got) == set(run_round(3, "RGBB").to_dict()) | {"firmware"}
     assert (got["score"], got["max_score"], got["finished"]) == (4, 4, True)
+    assert got["firmware"]["state"] == "finished"
     assert png.read_bytes().startswith(b"\x89PNG")
 
 
 @needs_host_tools
-def test_a_round_the_firmware_stops_short_says_why(capsys, monkeypatch, firmware_dir):
+@pytest.mark.parametrize("slip, mismatch", [("5", "0"), ("2.5", "-4")])
+def test_the_command_drives_the_wheels_with_the_slip_and_mismatch_given(
+        capsys, firmware_dir, slip, mismatch):
+    """`--slip` and `--mismatch` in percent: the round `run_hil_round` plays with those
+    fractions, and the JSON says which were used."""
+    assert main(["round", "1", "--seed", "4", "--firmware", "host", "--json", "--slip", slip,
+                 "--mismatch", mismatch, "--firmware-build", str(firmware_dir)]) == 0
+    got = json.loads(capsys.readouterr().out)
+    errors = WheelErrors(slip=float(slip) / 100, mismatch=float(mismatch) / 100)
+    want = run_hil_round(hil(firmware_dir), 1, None, seed=4, errors=errors).to_dict()
+    assert got == json.loads(json.dumps(want))
+    assert (got["firmware"]["slip"], got["firmware"]["mismatch"]) == (errors.slip,
+                                                                      errors.mismatch)
+
+
+@pytest.mark.parametrize("args, said", [
+    (["--slip", "5"], "--slip: only with --firmware"),
+    (["--firmware-build", "x"], "--firmware-build: only with --firmware"),
+    (["--firmware", "host", "--slip", "51"], "--slip: must be <= 50.0 %, got 51 %"),
+    (["--firmware", "host", "--slip", "-1"], "--slip: must be >= 0 %, got -1 %"),
+    (["--firmware", "host", "--mismatch", "-60"], "--mismatch: must be >= -50.0 %"),
+    (["--firmware", "host", "--mismatch", "nan"], "--mismatch: must be a finite number")])
+def test_wheel_errors_out_of_bounds_or_without_the_loop_are_one_line(capsys, args, said):
+    assert main(["round", "3", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and said in err, err
+
+
+@needs_host_tools
+def test_a_round_the_firmware_stops_short_says_why(capsys, firmware_dir):
     """A machine slower than the firmware's trip back to it: the firmware finds no part at the
     output and stops; the table shows the score, stderr says where and why."""
-    monkeypatch.setattr(builds, "FIRMWARE_DIR", firmware_dir)
-    assert main(["round", "3", "--boxes", "RGBB", "--firmware", "host",
-                 "--machine-delay", "fixed:30"]) == 0
+    assert main(["round", "3", "--boxes", "RGBB", "--firmware", "host", "--firmware-build",
+                 str(firmware_dir), "--machine-delay", "fixed:30"]) == 0
     out, err = capsys.readouterr()
     assert "0/4" in out or "1/4" in out
     assert err.count("\n") == 1 and "the firmware stopped (error)" in err
@@ -278,7 +301,7 @@ def test_options_the_firmware_does_not_use_are_refused(capsys):
 def avr_dir(firmware_dir):
     """The AVR HiL image and the simavr harness, beside the host builds."""
     assert HAVE_SIMAVR, "FACTORY_SIM_REQUIRE_AVR=1 but avr-gcc or libsimavr is not installed"
-    make("avr", "avr-sim", f"BUILD={firmware_dir / 'build'}")
+    builds.firmware_command("avr", "sw", firmware_dir)
     return firmware_dir
 
 
@@ -317,14 +340,28 @@ def test_the_avr_image_in_simavr_steps_as_the_host_build_and_wins_round_3(avr_di
         assert avr_steps == host_steps, b
 
 
-def test_a_missing_build_is_made_on_demand_or_named(tmp_path):
-    """`round --firmware host` in a fresh checkout makes the build it needs; without leave to
-    build, or where it cannot be made, one line says which `make` command makes it."""
+@needs_host_tools
+def test_a_missing_build_is_made_once_into_the_cache_the_environment_names(
+        tmp_path, monkeypatch, capsys):
+    """With FACTORY_SIM_FIRMWARE_BUILD set, the build is made there (one line on stderr says
+    so), then found; --firmware-build wins over the variable."""
+    monkeypatch.setenv(builds.BUILD_ENV, str(tmp_path / "env"))
+    (command,) = builds.firmware_command("host", "sw")
+    assert Path(command).is_file() and Path(command).is_relative_to(tmp_path / "env")
+    assert "building the firmware" in capsys.readouterr().err
+    assert builds.firmware_command("host", "sw") == [command]
+    assert capsys.readouterr().err == ""
+    (other,) = builds.firmware_command("host", "sw", tmp_path / "option")
+    assert Path(other).is_relative_to(tmp_path / "option")
+
+
+@needs_host_tools
+def test_a_build_that_fails_is_one_line_and_leaves_nothing(tmp_path, monkeypatch):
     copy = tmp_path / "firmware"
     shutil.copytree(FIRMWARE, copy, ignore=shutil.ignore_patterns("build"))
-    with pytest.raises(builds.FirmwareMissing, match="make -C firmware host"):
-        builds.firmware_command("host", "sw", copy)
-    command = builds.firmware_command("host", "sw", copy, build=True)
-    assert Path(command[0]).is_file() and Path(command[0]).is_relative_to(copy)
-    with pytest.raises(builds.FirmwareMissing, match="no firmware sources"):
-        builds.firmware_command("host", "sw", tmp_path / "nowhere", build=True)
+    (copy / "src" / "line.c").write_text("this is not C\n")
+    monkeypatch.setattr(builds, "SOURCES", copy)
+    with pytest.raises(builds.FirmwareMissing, match="failed: ") as err:
+        builds.firmware_command("host", "sw", tmp_path / "cache")
+    assert "\n" not in str(err.value)
+    assert list((tmp_path / "cache").iterdir()) == []

@@ -241,8 +241,6 @@ def test_the_avr_image_in_simavr_plays_a_garbled_round_as_a_clean_one(tmp_path, 
     """The unmodified AVR image behind 1 % garbled bytes: the round of the host build on a
     clean link, step for step."""
     assert HAVE_SIMAVR, "FACTORY_SIM_REQUIRE_AVR=1 but avr-gcc or libsimavr is not installed"
-    subprocess.run(["make", "-s", "-C", str(FIRMWARE), "avr", "avr-sim",
-                    f"BUILD={tmp_path / 'build'}"], check=True, capture_output=True, timeout=300)
     clean = run_hil_round(host_hil, 3, "BBGR")
     avr = run_hil_round(builds.firmware_command("avr", "sw", tmp_path), 3, "BBGR",
                         firmware="avr", noise=SerialNoise(0.01, 5))
@@ -293,9 +291,10 @@ def test_a_firmware_that_does_not_answer_is_given_up_with_the_reason(command, sa
 
 @pytest.fixture
 def firmware_going_silent(tmp_path, host_hil, monkeypatch):
-    """A firmware folder whose host build answers 200 steps as the real one does, then falls
+    """A build cache whose host build answers 200 steps as the real one does, then falls
     silent; the link's waits shortened."""
-    hil = tmp_path / "build" / "host" / "hil"
+    (path,) = builds.build_files("host", "sw")
+    hil = builds.build_folder("host", "sw", tmp_path) / path
     hil.parent.mkdir(parents=True)
     hil.write_text(f"#!{sys.executable}\n" + textwrap.dedent(f"""
         import os, subprocess, sys
@@ -308,7 +307,6 @@ def firmware_going_silent(tmp_path, host_hil, monkeypatch):
         sys.stdin.buffer.read()
     """))
     hil.chmod(0o755)
-    monkeypatch.setattr(builds, "FIRMWARE_DIR", tmp_path)
     monkeypatch.setattr(round_loop, "REPLY_TIMEOUT_S", SHORT_WAIT_S)
     return tmp_path
 
@@ -320,7 +318,7 @@ def test_the_command_keeps_a_round_whose_firmware_fell_silent_and_fails(
     stderr that says why the round stopped, and exit 1."""
     png = tmp_path / "r3.png"
     assert main(["round", "3", "--boxes", "RGBB", "--firmware", "host", "--json",
-                 "--plot", str(png)]) == 1
+                 "--firmware-build", str(firmware_going_silent), "--plot", str(png)]) == 1
     out, err = capsys.readouterr()
     got = json.loads(out)
     assert got["firmware"]["state"] == "link lost" and got["firmware"]["steps"] == 200
@@ -331,16 +329,16 @@ def test_the_command_keeps_a_round_whose_firmware_fell_silent_and_fails(
 
 
 @needs_host_tools
-def test_a_build_older_than_the_link_sources_is_made_again(tmp_path):
-    """A build from before the frame format changed would not understand the simulator:
-    `round --firmware` makes it again."""
+def test_an_edited_source_gets_a_build_of_its_own(tmp_path, monkeypatch):
+    """A build made before the frame format changed would not understand the simulator: a
+    build is found by a hash of its sources, so an edited source is built afresh and the
+    earlier build is not run."""
     copy = tmp_path / "firmware"
     shutil.copytree(FIRMWARE, copy, ignore=shutil.ignore_patterns("build"))
-    (command,) = builds.firmware_command("host", "sw", copy, build=True)
-    old = os.stat(command).st_mtime - 100
-    os.utime(command, (old, old))
-    os.utime(copy / "src" / "frames.c", (old + 50, old + 50))   # the format changed since
-    assert builds.firmware_command("host", "sw", copy) == [command]   # no leave to build
-    assert os.stat(command).st_mtime == old
-    builds.firmware_command("host", "sw", copy, build=True)
-    assert os.stat(command).st_mtime > old
+    monkeypatch.setattr(builds, "SOURCES", copy)
+    (first,) = builds.firmware_command("host", "sw", tmp_path / "cache")
+    assert builds.firmware_command("host", "sw", tmp_path / "cache") == [first]   # found
+    with (copy / "src" / "frames.c").open("a") as f:
+        f.write("/* the format changed */\n")
+    (second,) = builds.firmware_command("host", "sw", tmp_path / "cache")
+    assert second != first and Path(second).is_file() and Path(first).is_file()

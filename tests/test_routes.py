@@ -233,10 +233,15 @@ def main(monkeypatch):
 
 
 @pytest.mark.parametrize("fmt", ["c", "json", "csv"])
-def test_export_routes_writes_each_format(main, tmp_path, capsys, fmt):
+def test_export_routes_writes_each_format(main, tmp_path, capsys, fmt, field, kit_agv):
+    """Into a file, one line says what was written: the file, its routes, actions and bytes."""
     out = tmp_path / f"routes.{fmt}"
     assert main(["export-routes", "--format", fmt, "--start", "ne", "-o", str(out)]) == 0
-    assert capsys.readouterr().out == ""
+    tables = build_tables(field, kit_agv, "ne")
+    actions = sum(len(r.actions) for r in tables.routes)
+    assert capsys.readouterr().out == (
+        f"wrote {out}: {len(tables.routes)} routes from start ne, {actions} actions, "
+        f"{out.stat().st_size:,} bytes ({fmt})\n")
     text = out.read_text()
     assert "start_ne" in text
     assert main(["export-routes", "--format", fmt, "--start", "ne"]) == 0

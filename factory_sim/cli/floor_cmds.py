@@ -62,6 +62,15 @@ def add_parsers(sub) -> None:
     r.add_argument("--firmware", metavar="host|avr",
                    help="drive the kit robot with its firmware in the loop: host (the host "
                    "build) or avr (the AVR image, emulated); one AGV")
+    r.add_argument("--firmware-build", metavar="DIR",
+                   help="with --firmware: keep the firmware builds in DIR (default: the "
+                   "FACTORY_SIM_FIRMWARE_BUILD folder, or ~/.cache/factory-sim/firmware)")
+    r.add_argument("--slip", metavar="PCT",
+                   help="with --firmware: each wheel loses on average PCT %% of its speed to "
+                   "the floor, drawn afresh each 40 ms step (0-50, default 0)")
+    r.add_argument("--mismatch", metavar="PCT",
+                   help="with --firmware: the right motor PCT %% faster than the left "
+                   "(negative: slower; -50-50, default 0)")
     r.add_argument("--routes", default="router", choices=ROUTE_SOURCES,
                    help="where the AGVs' routes come from: the router's search (default) or "
                    "the firmware's route tables (factory-sim export-routes)")
@@ -109,6 +118,11 @@ def cmd_round(args) -> int:
     if args.firmware is not None:
         results = _rounds_in_the_loop(args, rounds, floor, delay)
     else:
+        for option, value in (("--firmware-build", args.firmware_build),
+                              ("--slip", args.slip), ("--mismatch", args.mismatch)):
+            if value is not None:
+                raise UsageError(f"{option}: only with --firmware (the kit robot's wheels "
+                                 "in the loop)")
         results = [run_round(n, args.boxes, args.agvs, args.start, args.rules, args.seed,
                              robot=args.robot, dispatch=args.dispatch, traffic=args.traffic,
                              delay=delay, floor=floor, routes=args.routes) for n in rounds]
@@ -147,7 +161,7 @@ def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
     """`round --firmware`: the firmware drives the kit robot on the continuous level."""
     from factory_sim.config.shipped import load_agv
     from factory_sim.hil.builds import FirmwareMissing, firmware_command
-    from factory_sim.hil.kit_robot import STEP_S
+    from factory_sim.hil.kit_robot import MAX_MISMATCH, MAX_SLIP, STEP_S, WheelErrors
     from factory_sim.hil.round_loop import run_hil_round
     if args.agvs != 1:
         raise UsageError("--firmware: drives one AGV (drop --agvs)")
@@ -159,24 +173,35 @@ def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
         if value != default:
             raise UsageError(f"{option}: not used with --firmware (the firmware plans its own "
                              "round on its route tables)")
+    errors = WheelErrors(slip=_fraction(args.slip, "--slip", 0, MAX_SLIP),
+                         mismatch=_fraction(args.mismatch, "--mismatch", -MAX_MISMATCH,
+                                            MAX_MISMATCH))
     try:
-        command = firmware_command(args.firmware, args.start, build=True)
+        command = firmware_command(args.firmware, args.start, args.firmware_build)
     except (FirmwareMissing, ValueError) as err:
         raise UsageError(str(err)) from None
     robot = load_agv(args.robot)
     results = [run_hil_round(command, n, args.boxes, args.start, args.rules, args.seed,
-                             floor=floor, robot=robot, delay=delay, firmware=args.firmware)
+                             floor=floor, robot=robot, errors=errors, delay=delay,
+                             firmware=args.firmware)
                for n in rounds]
     for r in results:   # the table shows the score; say why a round stopped short
         status = r.firmware
         at = f"{status['steps'] * STEP_S:.1f} s into the round; scored as it stood"
         if "reason" in status:
             print(f"round {r.round}: {status['reason']}, {at}", file=sys.stderr)
-        elif status["state"] != "running":
+        elif status["state"] not in ("running", "finished"):
             print(f"round {r.round}: the firmware stopped ({status['state']}) {at}"
                   + (" (it picks from a machine as it arrives: a part still being processed "
                      "is not there)" if delay is not None else ""), file=sys.stderr)
     return results
+
+
+def _fraction(text: str | None, option: str, low: float, high: float) -> float:
+    """An option given in percent, within [low, high] as fractions; 0 when not given."""
+    if text is None:
+        return 0.0
+    return number(text, {"min": 100 * low, "max": 100 * high, "unit": "%"}, option) / 100
 
 
 def cmd_shift(args) -> int:

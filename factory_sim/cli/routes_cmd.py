@@ -46,4 +46,7 @@ def cmd_export_routes(args) -> int:
         write_atomic(path, text)
     except OSError as err:
         raise UsageError(f"-o: cannot write {str(path)!r}: {err.strerror or err}") from None
+    actions = sum(len(r.actions) for r in tables.routes)   # one byte each in the C tables
+    print(f"wrote {path}: {len(tables.routes)} routes from start {args.start}, {actions} "
+          f"actions, {len(text.encode()):,} bytes ({args.format})")
     return 0

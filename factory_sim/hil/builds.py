@@ -1,100 +1,137 @@
-"""Where the firmware builds are, and how to make a missing one."""
+"""Where the firmware builds are, and how a missing one is made.
+
+The firmware's sources ship in the package (`factory_sim/firmware/` installed, `firmware/` in a
+checkout), so `round --firmware` works from any install with make and a C compiler. Builds go to
+a per-user cache, one folder per build named by a hash of everything it is made from (the
+sources, the compilers' versions, the start area's tables): an edited source or a new compiler
+gets a build of its own and a stale one is never run. `--firmware-build DIR` or
+FACTORY_SIM_FIRMWARE_BUILD puts the cache elsewhere.
+"""
 
 from __future__ import annotations
 
+import hashlib
+import os
+import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
+from factory_sim import __version__
+from factory_sim.config.shipped import shipped_path
 from factory_sim.errors import FactorySimError
 
-FIRMWARE_DIR = Path(__file__).resolve().parents[2] / "firmware"
+SOURCES = shipped_path("firmware", "Makefile").parent
+BUILD_ENV = "FACTORY_SIM_FIRMWARE_BUILD"
 KINDS = ("host", "avr")
+#: the folders of the sources a build is made from (build/ holds a checkout's `make` outputs)
+SOURCE_FOLDERS = ("src", "generated", "sim", "test")
 
 
 class FirmwareMissing(FactorySimError, FileNotFoundError):
-    """A firmware build that has not been made; the message says how to make it."""
+    """A firmware build that cannot be made; the message says why."""
 
 
-def _build(start: str, firmware_dir: Path | None) -> Path:
-    build = (firmware_dir or FIRMWARE_DIR) / "build"
-    return build if start == "sw" else build / start
+def build_root(override: str | Path | None = None) -> Path:
+    """The folder the builds are kept in: `override`, FACTORY_SIM_FIRMWARE_BUILD, or the user's
+    cache ($XDG_CACHE_HOME, by default ~/.cache)."""
+    if override is None:
+        override = os.environ.get(BUILD_ENV) or None
+    if override is not None:
+        return Path(override).expanduser()
+    cache = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(cache) / "factory-sim" / "firmware"
 
 
-def host_binary(start: str, firmware_dir: Path | None = None) -> Path:
-    """The host build speaking the HiL frames, with the tables of start area `start`."""
-    return _build(start, firmware_dir) / "host" / "hil"
-
-
-def avr_files(start: str, firmware_dir: Path | None = None) -> tuple[Path, Path]:
-    """The simavr harness, and the AVR HiL image with the tables of start area `start`."""
-    return (_build("sw", firmware_dir) / "sim" / "hil_avr",
-            _build(start, firmware_dir) / "avr" / "hil.elf")
+def build_files(kind: str, start: str) -> tuple[str, ...]:
+    """The files the loop runs, inside a build folder laid out as the Makefile lays out BUILD:
+    the host build speaking the HiL frames, or the simavr harness and the AVR HiL image."""
+    ne = "" if start == "sw" else f"{start}/"
+    if kind == "host":
+        return (f"{ne}host/hil",)
+    return ("sim/hil_avr", f"{ne}avr/hil.elf")
 
 
 def build_targets(kind: str, start: str) -> list[str]:
-    """The make targets of the build `firmware_command` needs."""
+    """The make targets of that build."""
     if kind == "host":
         return ["host"] if start == "sw" else [f"hil-{start}"]
     return ["avr", "avr-sim", *([] if start == "sw" else [f"avr-{start}"])]
 
 
-def build_command(kind: str, start: str) -> str:
-    """How to make the build `firmware_command` needs, as a user would type it."""
-    return "make -C firmware " + " ".join(build_targets(kind, start))
+def build_key(kind: str, start: str) -> str:
+    """A hash of what the build is made from: every source file, the compilers' versions, and
+    factory-sim's (whose export writes the tables of a start other than sw)."""
+    h = hashlib.sha256(f"{kind} {start} {__version__}\n".encode())
+    for folder in SOURCE_FOLDERS:
+        for path in sorted((SOURCES / folder).rglob("*")):
+            if path.is_file():
+                h.update(f"{path.relative_to(SOURCES)}\n".encode() + path.read_bytes())
+    h.update((SOURCES / "Makefile").read_bytes())
+    compilers = [os.environ.get("CC", "cc")]
+    if kind == "avr":
+        compilers.append(os.environ.get("AVR_CC", "avr-gcc"))
+    for cc in compilers:
+        h.update(_version_of(cc).encode())
+    return h.hexdigest()[:16]
 
 
-def make_build(kind: str, start: str, firmware_dir: Path | None = None) -> None:
-    """Make a missing build with the firmware's Makefile; FirmwareMissing, with make's last
-    word, when it cannot be made (no toolchain, no checkout)."""
-    folder = firmware_dir or FIRMWARE_DIR
-    if not (folder / "Makefile").is_file():
-        raise FirmwareMissing(f"--firmware {kind}: no firmware sources at {folder} to build "
-                              f"from; `{build_command(kind, start)}` in a checkout of "
-                              "factory-sim makes it")
-    print(f"factory-sim: building the firmware: {build_command(kind, start)}", file=sys.stderr)
+def _version_of(compiler: str) -> str:
     try:
-        done = subprocess.run(["make", "-s", "-C", str(folder), *build_targets(kind, start)],
-                              capture_output=True, text=True)
-    except FileNotFoundError:
-        raise FirmwareMissing(f"--firmware {kind}: `make` is not installed") from None
-    if done.returncode != 0:
-        last = (done.stderr.strip().splitlines() or ["make failed"])[-1]
-        raise FirmwareMissing(f"--firmware {kind}: `{build_command(kind, start)}` failed: "
-                              f"{last}")
+        done = subprocess.run([compiler, "--version"], capture_output=True, text=True,
+                              timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return f"{compiler}: none"
+    return done.stdout
 
 
-#: the sources of the link's two ends: a build older than these may speak an older frame format
-LINK_SOURCES = ("src/frames.h", "src/frames.c", "src/hal_link.c", "src/link.h")
-HARNESS_SOURCES = ("sim/hil_avr.c",)
+def build_folder(kind: str, start: str, root: str | Path | None = None) -> Path:
+    """The folder of one build in the cache in `root` (see `build_root`)."""
+    return build_root(root) / f"{kind}-{start}-{build_key(kind, start)}"
 
 
-def _older_than_its_link(files: tuple[Path, ...], folder: Path) -> bool:
-    """Whether a build predates the link sources it is made from (when they are there)."""
-    for f, names in zip(files, (LINK_SOURCES,) if len(files) == 1 else
-                        (HARNESS_SOURCES, LINK_SOURCES), strict=True):
-        sources = [folder / n for n in names if (folder / n).is_file()]
-        if sources and f.stat().st_mtime < max(p.stat().st_mtime for p in sources):
-            return True
-    return False
-
-
-def firmware_command(kind: str, start: str, firmware_dir: Path | None = None,
-                     build: bool = False) -> list[str]:
-    """The command that runs firmware `kind` in the loop. A build not made yet, or older than
-    the link's sources, is made when `build` is set; otherwise, or when it cannot be made,
-    FirmwareMissing says how to make it."""
+def firmware_command(kind: str, start: str, root: str | Path | None = None) -> list[str]:
+    """The command that runs firmware `kind` with the tables of start area `start` in the
+    loop, its build made first if the cache in `root` has none."""
     if kind not in KINDS:
         raise ValueError(f"--firmware: {kind!r} is not a firmware build (use host or avr)")
-    if kind == "host":
-        files: tuple[Path, ...] = (host_binary(start, firmware_dir),)
-    else:
-        files = avr_files(start, firmware_dir)
-    missing = [f for f in files if not f.is_file()]
-    if build and (missing or _older_than_its_link(files, firmware_dir or FIRMWARE_DIR)):
-        make_build(kind, start, firmware_dir)
-        missing = [f for f in files if not f.is_file()]
-    if missing:
-        raise FirmwareMissing(f"--firmware {kind}: {missing[0]} is missing; build it with "
-                              f"`{build_command(kind, start)}`")
+    if not (SOURCES / "Makefile").is_file():
+        raise FirmwareMissing(f"--firmware {kind}: no firmware sources at {SOURCES} to build "
+                              "from; reinstall factory-sim")
+    folder = build_folder(kind, start, root)
+    files = [folder / f for f in build_files(kind, start)]
+    if not all(f.is_file() for f in files):
+        _make(kind, start, folder)
     return [str(f) for f in files]
+
+
+def _make(kind: str, start: str, folder: Path) -> None:
+    """Build into a fresh folder beside `folder` and rename it into place once whole, so that a
+    build cut short is never found and two processes building at once both end with one."""
+    targets = build_targets(kind, start)
+    print(f"factory-sim: building the firmware ({kind}, start {start}) into {folder}",
+          file=sys.stderr)
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        work = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
+    except OSError as err:
+        raise FirmwareMissing(f"--firmware {kind}: cannot write the build to {folder.parent}: "
+                              f"{err.strerror or err} (--firmware-build DIR, or {BUILD_ENV}, "
+                              "puts it elsewhere)") from None
+    command = ["make", "-s", "-C", str(SOURCES), f"BUILD={work}",
+               f"FACTORY_SIM={sys.executable} -m factory_sim.cli", *targets]
+    try:
+        done = subprocess.run(command, capture_output=True, text=True)
+    except FileNotFoundError:
+        shutil.rmtree(work, ignore_errors=True)
+        raise FirmwareMissing(f"--firmware {kind}: `make` is not installed") from None
+    if done.returncode != 0:
+        shutil.rmtree(work, ignore_errors=True)
+        last = (done.stderr.strip().splitlines() or ["make failed"])[-1]
+        raise FirmwareMissing(f"--firmware {kind}: `make -C {SOURCES} {' '.join(targets)}` "
+                              f"failed: {last}")
+    try:
+        work.rename(folder)
+    except OSError:   # another process put its build there first: the same build
+        shutil.rmtree(work, ignore_errors=True)

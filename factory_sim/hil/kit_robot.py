@@ -23,6 +23,11 @@ PWM_MAX = 255
 NO_LOAD_MPS = 0.9         # at PWM 255 and 7.4 V [RAF_LITE_FACTS: derived], as firmware/src/config.h
 
 
+#: the largest slip and motor mismatch modelled, fractions: a wheel losing up to all of its
+#: speed (2 x slip), a motor half again as fast as the other
+MAX_SLIP = MAX_MISMATCH = 0.5
+
+
 @dataclass(frozen=True)
 class WheelErrors:
     """The floor's and the motors' errors; zero is the ideal robot."""
@@ -31,10 +36,11 @@ class WheelErrors:
     mismatch: float = 0.0
 
     def __post_init__(self):
-        if not 0.0 <= self.slip <= 0.5:
-            raise ValueError(f"slip: {self.slip} is not a fraction in 0 .. 0.5")
-        if not -0.5 <= self.mismatch <= 0.5:
-            raise ValueError(f"mismatch: {self.mismatch} is not a fraction in -0.5 .. 0.5")
+        if not 0.0 <= self.slip <= MAX_SLIP:
+            raise ValueError(f"slip: {self.slip} is not a fraction in 0 .. {MAX_SLIP}")
+        if not -MAX_MISMATCH <= self.mismatch <= MAX_MISMATCH:
+            raise ValueError(f"mismatch: {self.mismatch} is not a fraction in -{MAX_MISMATCH} "
+                             f".. {MAX_MISMATCH}")
 
 
 class KitRobot:

@@ -122,7 +122,8 @@ def _control(link: FirmwareLink, kit: KitRobot, shop: Shop, lines: LineField, pa
         track.append(kit.pose[:2])
         yield env.timeout(STEP_S)
         shop.sync()
-        if shop.plant.in_outgoing >= parts:
+        if shop.plant.in_outgoing >= parts:   # the round is won at the last drop
+            status["state"] = "finished"
             return
 
 
