@@ -1,5 +1,7 @@
 """Shared fixtures: the shipped field and robots, built once per test session."""
 
+from types import SimpleNamespace
+
 import pytest
 
 from factory_sim.config.shipped import load_agv, load_amr, load_layout
@@ -20,3 +22,17 @@ def kit_agv():
 @pytest.fixture(scope="session")
 def amr():
     return load_amr()
+
+
+@pytest.fixture
+def cli(capsys):
+    """The `factory-sim` command run in this process (exit code, stdout, stderr), without the
+    seconds a fresh interpreter takes to import it; tests/test_cli.py runs the real one too."""
+    from factory_sim.cli import main
+
+    def run(*args: str) -> SimpleNamespace:
+        capsys.readouterr()
+        code = main(list(args))
+        out, err = capsys.readouterr()
+        return SimpleNamespace(returncode=code, stdout=out, stderr=err)
+    return run

@@ -15,15 +15,17 @@ def run(*args):
 
 
 def test_round_all_prints_a_table_with_the_thesis_times():
+    """The command itself, in a process of its own, as a user runs it; the other tests run it
+    in this process (the `cli` fixture)."""
     p = run("round", "all")
     assert p.returncode == 0
     assert "2:00.57" in p.stdout and "3:48.80" in p.stdout and "2:58.00" in p.stdout
     assert [line.split()[0] for line in p.stdout.splitlines()[1:4]] == ["1", "2", "3"]
 
 
-def test_round_3_json_events_and_plot(tmp_path):
+def test_round_3_json_events_and_plot(cli, tmp_path):
     png, events = tmp_path / "r3.png", tmp_path / "r3.jsonl"
-    p = run("round", "3", "--boxes", "RGBB", "--agvs", "2", "--start", "ne", "--rules", "2022",
+    p = cli("round", "3", "--boxes", "RGBB", "--agvs", "2", "--start", "ne", "--rules", "2022",
             "--json", "--plot", str(png), "--events", str(events))
     assert p.returncode == 0, p.stderr
     result = json.loads(p.stdout)
@@ -44,8 +46,8 @@ def test_round_3_json_events_and_plot(tmp_path):
     (["round", "all", "--boxes", "BBBB"], "--boxes"),
     ([], "command"),
 ])
-def test_bad_input_gives_one_line_and_exit_2(args, needle):
-    p = run(*args)
+def test_bad_input_gives_one_line_and_exit_2(cli, args, needle):
+    p = cli(*args)
     assert p.returncode == 2
     assert p.stdout == ""
     assert p.stderr.count("\n") == 1 and needle in p.stderr
@@ -75,9 +77,9 @@ def test_a_layout_typo_names_file_line_and_suggestion(tmp_path, capsys):
     assert f"typo.yaml:{line}:" in err and "dock_standoff_m" in err
 
 
-def test_shift_reports_throughput_and_writes_a_plot(tmp_path):
+def test_shift_reports_throughput_and_writes_a_plot(cli, tmp_path):
     png = tmp_path / "shift.png"
-    p = run("shift", "--agvs", "4", "--hours", "0.5", "--json", "--plot", str(png))
+    p = cli("shift", "--agvs", "4", "--hours", "0.5", "--json", "--plot", str(png))
     assert p.returncode == 0, p.stderr
     result = json.loads(p.stdout)
     assert result["delivered"] > 0 and len(result["utilisation"]) == 4
@@ -85,27 +87,27 @@ def test_shift_reports_throughput_and_writes_a_plot(tmp_path):
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 
-def test_thesis_times_only_beside_rounds_on_the_thesis_field():
-    p = run("round", "3", "--layout", "layouts/factory_grid.yaml", "--robot",
+def test_thesis_times_only_beside_rounds_on_the_thesis_field(cli):
+    p = cli("round", "3", "--layout", "layouts/factory_grid.yaml", "--robot",
             "robots/factory_agv.yaml")
     assert p.returncode == 0, p.stderr
     assert "Thesis best" not in p.stdout and "2:58.00" not in p.stdout
 
 
-def test_one_agv_is_one_agv():
-    p = run("shift", "--agvs", "1", "--hours", "0.1")
+def test_one_agv_is_one_agv(cli):
+    p = cli("shift", "--agvs", "1", "--hours", "0.1")
     assert p.returncode == 0 and p.stdout.startswith("1 AGV, ")
 
 
-def test_shift_refuses_a_negative_length():
-    p = run("shift", "--hours", "-1")
+def test_shift_refuses_a_negative_length(cli):
+    p = cli("shift", "--hours", "-1")
     assert p.returncode == 2 and "--hours" in p.stderr and "Traceback" not in p.stderr
 
 
 @pytest.mark.slow
-def test_round_animation_is_a_gif_with_a_frame_per_second(tmp_path):
+def test_round_animation_is_a_gif_with_a_frame_per_second(cli, tmp_path):
     gif = tmp_path / "r1.gif"
-    p = run("round", "1", "--agvs", "3", "--animate", str(gif))
+    p = cli("round", "1", "--agvs", "3", "--animate", str(gif))
     assert p.returncode == 0, p.stderr
     from PIL import Image
     with Image.open(gif) as im:
@@ -126,14 +128,14 @@ def test_round_animation_is_a_gif_with_a_frame_per_second(tmp_path):
     (["export-routes", "--layout", "layouts/factory_grid.yaml", "--robot",
       "robots/factory_agv.yaml"], "back_off_m: 0.5 m"),
 ])
-def test_mistakes_users_make_are_one_line(args, needle):
-    p = run(*args)
+def test_mistakes_users_make_are_one_line(cli, args, needle):
+    p = cli(*args)
     assert p.returncode == 2 and needle in p.stderr
     assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
 
 
-def test_an_events_path_that_is_a_folder_leaves_nothing_behind(tmp_path):
-    p = run("round", "1", "--events", str(tmp_path))
+def test_an_events_path_that_is_a_folder_leaves_nothing_behind(cli, tmp_path):
+    p = cli("round", "1", "--events", str(tmp_path))
     assert p.returncode == 2 and "is a directory" in p.stderr
     assert list(tmp_path.iterdir()) == []
 

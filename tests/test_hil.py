@@ -191,13 +191,25 @@ def good_rounds(jobs, field):
     return results
 
 
+#: a deterministic sample of the 97 rounds from the sw start, played in every run: round 1,
+#: a round 2 and three round 3s; the slow run plays the other 92
+SW_SAMPLE = [(1, "BBBB"), (2, arrangements(2)[7]), *((3, b) for b in arrangements(3)[4::38])]
+
+
+@needs_host_tools
+def test_the_host_build_wins_a_sample_of_the_rounds_from_the_sw_start(firmware_dir, field):
+    """Driven by the firmware with no slip, each finishes with the maximum score."""
+    jobs = [(hil(firmware_dir), n, b, "sw") for n, b in SW_SAMPLE]
+    assert len(good_rounds(jobs, field)) == 5
+
+
 @pytest.mark.slow
 @needs_host_tools
-def test_the_host_build_wins_every_round_from_the_sw_start(firmware_dir, field):
-    """Driven by the firmware with no slip, round 1, the 15 arrangements of round 2 and all 81
-    of round 3 finish with the maximum score."""
-    jobs = [(hil(firmware_dir), n, b, "sw") for n in (1, 2, 3) for b in arrangements(n)]
-    assert len(good_rounds(jobs, field)) == 1 + 15 + 81
+def test_the_host_build_wins_every_other_round_from_the_sw_start(firmware_dir, field):
+    """With the sample, round 1, the 15 arrangements of round 2 and all 81 of round 3."""
+    jobs = [(hil(firmware_dir), n, b, "sw") for n in (1, 2, 3) for b in arrangements(n)
+            if (n, b) not in SW_SAMPLE]
+    assert len(good_rounds(jobs, field)) == 1 + 15 + 81 - len(SW_SAMPLE)
 
 
 @needs_host_tools

@@ -1,19 +1,12 @@
 """Planning on the thesis scenarios and driving the planned path, as a user runs it."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
 from factory_sim.config.shipped import load_scenario
 from factory_sim.missions import planner_bench
 from factory_sim.missions.navigate import NavigationError, navigate
-
-
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "factory_sim.cli", *args], capture_output=True,
-                          text=True, timeout=300)
 
 
 @pytest.fixture(scope="module")
@@ -80,9 +73,9 @@ def test_a_start_in_an_obstacle_or_off_the_floor_is_refused(amr, start, message)
         navigate(scenario, amr, start=start)
 
 
-def test_plan_command_json_and_plot(tmp_path):
+def test_plan_command_json_and_plot(cli, tmp_path):
     png = tmp_path / "p.png"
-    p = run("plan", "--layout", "layouts/thesis_planning_1.yaml", "--start", "5,5", "--goal",
+    p = cli("plan", "--layout", "layouts/thesis_planning_1.yaml", "--start", "5,5", "--goal",
             "9.5,9.5", "--planner", "astar", "--json", "--plot", str(png))
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
@@ -92,8 +85,8 @@ def test_plan_command_json_and_plot(tmp_path):
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 
-def test_plan_needs_nothing_but_the_layout():
-    p = run("plan", "--layout", "thesis_avoid_3.yaml", "--planner", "wastar")
+def test_plan_needs_nothing_but_the_layout(cli):
+    p = cli("plan", "--layout", "thesis_avoid_3.yaml", "--planner", "wastar")
     assert p.returncode == 0, p.stderr
     assert "found" in p.stdout
 
@@ -102,22 +95,22 @@ def test_plan_needs_nothing_but_the_layout():
     (["--start", "0,7"], "--start"), (["--goal", "50,50"], "--goal"),
     (["--start", "five"], "--start"), (["--planner", "dijkstra"], "--planner"),
 ])
-def test_plan_bad_input_is_one_line(args, needle):
-    p = run("plan", *args)
+def test_plan_bad_input_is_one_line(cli, args, needle):
+    p = cli("plan", *args)
     assert p.returncode == 2 and needle in p.stderr
     assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
 
 
-def test_bench_planners_prints_the_thesis_tables():
-    p = run("bench", "planners", "--runs", "2")
+def test_bench_planners_prints_the_thesis_tables(cli):
+    p = cli("bench", "planners", "--runs", "2")
     assert p.returncode == 0, p.stderr
     assert "42.61" in p.stdout and "13.24" in p.stdout and "rrtstar" in p.stdout
 
 
-def test_working_route_command_reports_a_small_cross_track_error(tmp_path):
+def test_working_route_command_reports_a_small_cross_track_error(cli, tmp_path):
     """§6.2: the robot keeps to the sampled spline of the user's waypoints."""
     png = tmp_path / "route.png"
-    p = run("route", "--route", "3,1;4,3;2,4;1,2", "--json", "--plot", str(png))
+    p = cli("route", "--route", "3,1;4,3;2,4;1,2", "--json", "--plot", str(png))
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["reached"] and d["clear"]
@@ -137,6 +130,6 @@ def test_working_route_with_odometry_feedback_drifts(amr):
 
 @pytest.mark.parametrize(("route", "needle"), [("9,9", "off the floor"), ("", "--route"),
                                                ("1;2", "--route")])
-def test_working_route_bad_waypoints_are_one_line(route, needle):
-    p = run("route", "--route", route)
+def test_working_route_bad_waypoints_are_one_line(cli, route, needle):
+    p = cli("route", "--route", route)
     assert p.returncode == 2 and needle in p.stderr and p.stderr.count("\n") == 1
