@@ -280,8 +280,12 @@ def test_the_command_drives_the_wheels_with_the_slip_and_mismatch_given(
     (["--firmware", "host", "--slip", "51"], "--slip: must be <= 50.0 %, got 51 %"),
     (["--firmware", "host", "--slip", "-1"], "--slip: must be >= 0 %, got -1 %"),
     (["--firmware", "host", "--mismatch", "-60"], "--mismatch: must be >= -50.0 %"),
-    (["--firmware", "host", "--mismatch", "nan"], "--mismatch: must be a finite number")])
+    (["--firmware", "host", "--mismatch", "nan"], "--mismatch: must be a finite number"),
+    (["--firmware", "host", "--start", "nw"], "--start: 'nw' is not a start area"),
+    (["--firmware", "host", "--firmware-build", "/dev/null/cache"],
+     "cannot write the build to /dev/null/cache: Not a directory")])
 def test_wheel_errors_out_of_bounds_or_without_the_loop_are_one_line(capsys, args, said):
+    """Also a start or build folder there can be no build for, before anything is built."""
     assert main(["round", "3", *args]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and said in err, err

@@ -162,7 +162,7 @@ def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
     from factory_sim.config.shipped import load_agv
     from factory_sim.hil.builds import FirmwareMissing, firmware_command
     from factory_sim.hil.kit_robot import MAX_MISMATCH, MAX_SLIP, STEP_S, WheelErrors
-    from factory_sim.hil.round_loop import run_hil_round
+    from factory_sim.hil.round_loop import check_round, run_hil_round
     if args.agvs != 1:
         raise UsageError("--firmware: drives one AGV (drop --agvs)")
     if args.animate:
@@ -176,6 +176,7 @@ def _rounds_in_the_loop(args, rounds, floor, delay) -> list:
     errors = WheelErrors(slip=_fraction(args.slip, "--slip", 0, MAX_SLIP),
                          mismatch=_fraction(args.mismatch, "--mismatch", -MAX_MISMATCH,
                                             MAX_MISMATCH))
+    check_round(floor, args.rules, args.start)
     try:
         command = firmware_command(args.firmware, args.start, args.firmware_build)
     except (FirmwareMissing, ValueError) as err:

@@ -110,8 +110,6 @@ def _make(kind: str, start: str, folder: Path) -> None:
     """Build into a fresh folder beside `folder` and rename it into place once whole, so that a
     build cut short is never found and two processes building at once both end with one."""
     targets = build_targets(kind, start)
-    print(f"factory-sim: building the firmware ({kind}, start {start}) into {folder}",
-          file=sys.stderr)
     try:
         folder.parent.mkdir(parents=True, exist_ok=True)
         work = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
@@ -119,6 +117,8 @@ def _make(kind: str, start: str, folder: Path) -> None:
         raise FirmwareMissing(f"--firmware {kind}: cannot write the build to {folder.parent}: "
                               f"{err.strerror or err} (--firmware-build DIR, or {BUILD_ENV}, "
                               "puts it elsewhere)") from None
+    print(f"factory-sim: building the firmware ({kind}, start {start}) into {folder}",
+          file=sys.stderr)
     command = ["make", "-s", "-C", str(SOURCES), f"BUILD={work}",
                f"FACTORY_SIM={sys.executable} -m factory_sim.cli", *targets]
     try:

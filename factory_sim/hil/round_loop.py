@@ -65,13 +65,9 @@ def run_hil_round(command: list[str], round: int = 3, boxes: str | None = None,
     keeps the link's transcript in the result, `noise` garbles the link's bytes. A link that
     closes or is given up ends the round where it stands, scored as it stood, with the reason
     in `firmware`."""
-    if rules not in RULES:
-        raise RoundError(f"--rules: {rules!r} is not a rule set (use 2019 or 2022)")
     if floor is None:
         floor = Floor(*load_layout())
-    if start not in floor.starts:
-        raise RoundError(f"--start: {start!r} is not a start area of this layout "
-                         f"(use {' or '.join(floor.starts)})")
+    check_round(floor, rules, start)
     agv = robot or load_agv()
     rng = np.random.default_rng(seed)
     incoming = floor.places_of_kind("incoming")
@@ -104,6 +100,15 @@ def run_hil_round(command: list[str], round: int = 3, boxes: str | None = None,
         distance_m=(kit.distance_m,), part_errors=part_errors(log, shop),
         event_log=EventLog(log), firmware=status, track=tuple(track),
         transcript=tuple(link.transcript or ()))
+
+
+def check_round(floor: Floor, rules: str, start: str) -> None:
+    """Refuse rules or a start area there is no round for, before a firmware is built for it."""
+    if rules not in RULES:
+        raise RoundError(f"--rules: {rules!r} is not a rule set (use 2019 or 2022)")
+    if start not in floor.starts:
+        raise RoundError(f"--start: {start!r} is not a start area of this layout "
+                         f"(use {' or '.join(floor.starts)})")
 
 
 def _control(link: FirmwareLink, kit: KitRobot, shop: Shop, lines: LineField, parts: int,
