@@ -67,10 +67,10 @@ def add_parsers(sub) -> None:
                    "FACTORY_SIM_FIRMWARE_BUILD folder, or ~/.cache/factory-sim/firmware)")
     r.add_argument("--slip", metavar="PCT",
                    help="with --firmware: each wheel loses on average PCT %% of its speed to "
-                   "the floor, drawn afresh each 40 ms step (0-50, default 0)")
+                   "the floor, drawn afresh each 40 ms step (0 to 50, default 0)")
     r.add_argument("--mismatch", metavar="PCT",
                    help="with --firmware: the right motor PCT %% faster than the left "
-                   "(negative: slower; -50-50, default 0)")
+                   "(negative: slower; -50 to 50, default 0)")
     r.add_argument("--routes", default="router", choices=ROUTE_SOURCES,
                    help="where the AGVs' routes come from: the router's search (default) or "
                    "the firmware's route tables (factory-sim export-routes)")

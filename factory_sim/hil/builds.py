@@ -2,14 +2,15 @@
 
 The firmware's sources ship in the package (`factory_sim/firmware/` installed, `firmware/` in a
 checkout), so `round --firmware` works from any install with make and a C compiler. Builds go to
-a per-user cache, one folder per build named by a hash of everything it is made from (the
-sources, the compilers' versions, the start area's tables): an edited source or a new compiler
-gets a build of its own and a stale one is never run. `--firmware-build DIR` or
-FACTORY_SIM_FIRMWARE_BUILD puts the cache elsewhere.
+a per-user cache, one folder per build named by a hash of what it is made from (the sources,
+the compilers' versions, and factory-sim's, which writes the ne start's tables): an edited
+source or a new compiler gets a build of its own and a stale one is never run.
+`--firmware-build DIR` or FACTORY_SIM_FIRMWARE_BUILD puts the cache elsewhere.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import shutil
@@ -122,16 +123,19 @@ def _make(kind: str, start: str, folder: Path) -> None:
     command = ["make", "-s", "-C", str(SOURCES), f"BUILD={work}",
                f"FACTORY_SIM={sys.executable} -m factory_sim.cli", *targets]
     try:
-        done = subprocess.run(command, capture_output=True, text=True)
-    except FileNotFoundError:
+        done = _run_make(command, kind)
+        if done.returncode != 0:
+            last = (done.stderr.strip().splitlines() or ["make failed"])[-1]
+            raise FirmwareMissing(f"--firmware {kind}: `make -C {SOURCES} "
+                                  f"{' '.join(targets)}` failed: {last}")
+        with contextlib.suppress(OSError):   # another process put the same build there first
+            work.rename(folder)
+    finally:   # gone once renamed; a failed or interrupted build leaves nothing
         shutil.rmtree(work, ignore_errors=True)
-        raise FirmwareMissing(f"--firmware {kind}: `make` is not installed") from None
-    if done.returncode != 0:
-        shutil.rmtree(work, ignore_errors=True)
-        last = (done.stderr.strip().splitlines() or ["make failed"])[-1]
-        raise FirmwareMissing(f"--firmware {kind}: `make -C {SOURCES} {' '.join(targets)}` "
-                              f"failed: {last}")
+
+
+def _run_make(command: list[str], kind: str) -> subprocess.CompletedProcess:
     try:
-        work.rename(folder)
-    except OSError:   # another process put its build there first: the same build
-        shutil.rmtree(work, ignore_errors=True)
+        return subprocess.run(command, capture_output=True, text=True)
+    except FileNotFoundError:
+        raise FirmwareMissing(f"--firmware {kind}: `make` is not installed") from None
