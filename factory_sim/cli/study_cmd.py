@@ -7,13 +7,14 @@ import json
 import os
 import signal
 import sys
+from contextlib import suppress
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from factory_sim.limits import MAX_SEED
 from factory_sim.study import ResultStore, load_study, run_study
 from factory_sim.study.estimate import estimate
-from factory_sim.study.execute import WorkerLost, check_backend
+from factory_sim.study.execute import StudyError, WorkerLost, check_backend
 from factory_sim.study.report import fleet_knees, side_by_side, summarise, table, write_csvs
 from factory_sim.study.store import STORE_NAME
 
@@ -69,6 +70,8 @@ def cmd_study(args) -> int:
     check_backend(args.dask)
     if args.dry_run:
         return _dry_run(args, study)
+    made = _folders_made_for(Path(args.output))
+    new_store = not (Path(args.output) / STORE_NAME).exists()
     with ResultStore(args.output) as store, stopped_by_signals():
         bar = progress_bar(study.name, args.quiet)
         try:
@@ -81,6 +84,10 @@ def cmd_study(args) -> int:
         except WorkerLost as err:
             _say_stored(store, study, bar, f"error: {err}")
             return 2
+        except StudyError:   # the cluster was not reached: the store is as it was opened
+            store.close()
+            _remove_unused(Path(args.output), new_store, made)
+            raise
     if args.json:
         print(json.dumps({"study": study.name, "kind": study.kind, "runs": progress.total,
                           "stored_before": progress.already_stored, "ran": progress.ran,
@@ -110,6 +117,26 @@ def _dry_run(args, study) -> int:
         print(f"{study.name}: {len(study.runs)} {study.kind} runs, {len(stored)} already "
               f"stored in {args.output}; {guess.describe()}")
     return 0
+
+
+def _folders_made_for(folder: Path) -> list[Path]:
+    """The folders that opening a result store in `folder` creates, deepest first."""
+    made = []
+    while not folder.exists() and folder != folder.parent:
+        made.append(folder)
+        folder = folder.parent
+    return made
+
+
+def _remove_unused(folder: Path, new_store: bool, made: list[Path]) -> None:
+    """Remove what a study that stored nothing made: the empty store, if it was new, and the
+    folders made for it, unless something else was put in them meanwhile."""
+    if new_store:
+        for name in (STORE_NAME, f"{STORE_NAME}-wal", f"{STORE_NAME}-shm"):
+            (folder / name).unlink(missing_ok=True)
+    for made_folder in made:
+        with suppress(OSError):
+            made_folder.rmdir()
 
 
 def _say_stored(store: ResultStore, study, bar, how: str) -> None:
