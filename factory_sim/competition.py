@@ -146,13 +146,13 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
     for place, ptype in zip(incoming, types, strict=True):
         run.plant.add_part(ptype, place.name)
     done = run.plant.when_delivered(len(types))
-    progressed = run.run_until(done, limit_s)
+    run.run_until(done, limit_s)
     log = sorted(run.log, key=itemgetter(0))
     scores = score_plant(run.plant, types, rules, limit_s)
     return RoundResult(
         round=round, agvs=agvs, rules=rules, seed=seed, start=start, **scores,
         collisions=body_overlaps(log, floor, agv_cfg, run.env.now),
-        deadlocks=0 if progressed or scores["finished"] else 1,   # finished: no work left
+        deadlocks=run.deadlocks(),
         distance_m=tuple(a.distance_m for a in run.agvs),
         part_errors=tuple(part_violations(log)), event_log=EventLog(log))
 

@@ -94,5 +94,5 @@ def run_shift(agvs: int = 20, hours: float = 8.0, seed: int = 0, layout=DEFAULT_
         waiting_s=tuple(a.wait_s for a in run.agvs),
         distance_m=tuple(a.distance_m for a in run.agvs), parts_in_system=in_system,
         collisions=body_overlaps(log, floor, run.agv, run.env.now) if audit else -1,
-        deadlocks=len(run.blocked), part_errors=tuple(part_violations(log)) if audit else (),
+        deadlocks=run.deadlocks(), part_errors=tuple(part_violations(log)) if audit else (),
         event_log=EventLog(log))

@@ -44,7 +44,7 @@ def test_a_collector_samples_without_changing_the_run(field, kit_agv):
     delivered = collector.column("delivered")
     assert delivered == sorted(delivered) and delivered[-1] > 0
     result = watched.result()
-    assert result.collisions == 0 and not result.part_errors and result.blocked == 0
+    assert result.collisions == 0 and not result.part_errors and result.deadlocks == 0
 
 
 def test_seed_or_rng_but_not_both(field, kit_agv):

@@ -69,7 +69,7 @@ class FloorResult(RunResult):
     busy_s: tuple[float, ...]
     wait_s: tuple[float, ...]
     collisions: int
-    blocked: int
+    deadlocks: int
     part_errors: tuple[str, ...]
 
 
@@ -167,8 +167,16 @@ class FloorModel:
             busy_s=tuple(a.busy_s for a in self.agvs),
             wait_s=tuple(a.wait_s for a in self.agvs),
             collisions=body_overlaps(log, self.floor, self.agv, now),
-            blocked=len(self.blocked), part_errors=tuple(part_violations(log)),
+            deadlocks=self.deadlocks(), part_errors=tuple(part_violations(log)),
             event_log=EventLog(log))
+
+    def deadlocks(self) -> int:
+        """The AGVs standing still for good: every one if the floor has stalled (parts left to
+        deliver, and nothing at all scheduled), else those waiting for a route that no time
+        can grant. The one meaning of `deadlocks` in every result."""
+        if self.env.peek() == math.inf and self.plant.in_outgoing < len(self.plant.parts):
+            return len(self.agvs)
+        return len(self.blocked)
 
     def assign(self, agv: Agv) -> Job | None:
         """Give an idle AGV its next job, claiming its source (and destination, if known)."""
