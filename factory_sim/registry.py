@@ -51,10 +51,10 @@ class Registry(Generic[T]):
         if not isinstance(name, str) or not name:
             raise ValueError(f"a {self.kind} is registered under a non-empty name, got {name!r}")
         old = self._objects.get(name)
-        if old is not None and old is not obj and (_origin(old) is None
-                                                   or _origin(old) != _origin(obj)):
-            raise ValueError(f"{self.kind} {name!r} is already registered as {_describe(old)}; "
-                             f"cannot register {_describe(obj)} under the same name")
+        if old is not None and old is not obj and (origin(old) is None
+                                                   or origin(old) != origin(obj)):
+            raise ValueError(f"{self.kind} {name!r} is already registered as {describe(old)}; "
+                             f"cannot register {describe(obj)} under the same name")
         self._objects[name] = obj
         return obj
 
@@ -97,12 +97,13 @@ class Registry(Generic[T]):
         return f"Registry({self.kind!r}: {', '.join(self.names())})"
 
 
-def _origin(obj: object) -> str | None:
+def origin(obj: object) -> str | None:
     """Where `obj` was defined ("module.Qualified.name"), the same across a reload of its
     module; None for an object that does not say (an instance)."""
     module, qualname = getattr(obj, "__module__", None), getattr(obj, "__qualname__", None)
     return f"{module}.{qualname}" if module and qualname else None
 
 
-def _describe(obj: object) -> str:
-    return _origin(obj) or repr(obj)
+def describe(obj: object) -> str:
+    """An object as a message names it: where it was defined, or its repr."""
+    return origin(obj) or repr(obj)

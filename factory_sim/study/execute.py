@@ -53,13 +53,15 @@ class StudyProgress:
 def run_study(study: Study, store: ResultStore, *, workers: int | None = None,
               dask: str | None = None,
               progress: Callable[[int, int], None] | None = None,
-              notice: Callable[[str], None] | None = None) -> StudyProgress:
+              notice: Callable[[str], None] | None = None,
+              in_process: bool = False) -> StudyProgress:
     """Run every run of `study` that `store` does not hold yet, storing each as it finishes.
 
     `workers` defaults to every core; `dask` is a scheduler address or "local" for a local
     cluster of `workers` processes. `progress(done, total)` is called as runs finish, and
     `notice(text)` once the study starts, if starting it changes what the folder reports
-    (another seed's plan replaced: `ResultStore.seed_change`).
+    (another seed's plan replaced: `ResultStore.seed_change`). With `in_process` and one
+    worker, runs run in this process (a sweep's callable then need not pickle).
     """
     check_backend(dask)
     workers = workers or os.cpu_count() or 1
@@ -67,11 +69,11 @@ def run_study(study: Study, store: ResultStore, *, workers: int | None = None,
     # folder's plan as it was; none is started when every run is stored already.
     missing = any(r.key not in store.finished_keys() for r in study.runs)
     with _connect(dask, workers) if dask is not None and missing else nullcontext() as client:
-        return _run(study, store, workers, client, progress, notice)
+        return _run(study, store, workers, client, progress, notice, in_process)
 
 
-def _run(study: Study, store: ResultStore, workers: int, client, progress, notice
-         ) -> StudyProgress:
+def _run(study: Study, store: ResultStore, workers: int, client, progress, notice,
+         in_process: bool) -> StudyProgress:
     store.lock()
     store.check_kind(study)
     change = store.seed_change(study)
@@ -93,11 +95,12 @@ def _run(study: Study, store: ResultStore, workers: int, client, progress, notic
 
     if progress is not None:
         progress(already, len(study.runs))
+    kind = study.runner or study.kind
     if pending:
         if client is None:
-            _run_local(study.kind, pending, workers, finished)
+            _run_local(kind, pending, workers, finished, in_process)
         else:
-            _run_dask(study.kind, pending, client, finished)
+            _run_dask(kind, pending, client, finished)
     return StudyProgress(total=len(study.runs), already_stored=already, ran=counts["ran"],
                          failed=counts["failed"])
 
@@ -137,7 +140,11 @@ def _distributed():
     return distributed
 
 
-def _run_local(kind: str, runs: list[Run], workers: int, finished) -> None:
+def _run_local(kind, runs: list[Run], workers: int, finished, in_process: bool) -> None:
+    if in_process and workers == 1:
+        for run in runs:
+            finished(run, execute(kind, run.inputs, run.seed))
+        return
     context = _context()
     parent = None if context.get_start_method() == "forkserver" else os.getpid()
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=context,
@@ -209,7 +216,7 @@ def _connect(address: str, workers: int):
             cluster.close()
 
 
-def _run_dask(kind: str, runs: list[Run], client, finished) -> None:
+def _run_dask(kind, runs: list[Run], client, finished) -> None:
     from distributed import as_completed
     slots = max(sum(client.nthreads().values()), 1) * IN_FLIGHT_PER_WORKER
     queue = iter(runs)

@@ -110,9 +110,16 @@ def show(value: Any) -> str:
     return str(value)
 
 
+def headline(kind: str, groups: list[Group]) -> list[str]:
+    """The metrics a table or plot shows: the kind's headline ones, or, for a sweep's own kind,
+    every metric its runs gave."""
+    names = HEADLINE.get(kind) or dict.fromkeys(m for g in groups for m in g.metrics)
+    return [m for m in names if any(m in g.metrics for g in groups)]
+
+
 def table(kind: str, groups: list[Group], varied: list[str]) -> str:
     """The summary as aligned text: the varied parameters, run counts, headline metrics."""
-    metrics = [m for m in HEADLINE[kind] if any(m in g.metrics for g in groups)]
+    metrics = headline(kind, groups)
     head = [*varied, "runs", *metrics]
     body = []
     for g in groups:

@@ -1,10 +1,12 @@
 """Running one run of a study, wherever it runs: a local worker process or a Dask worker.
 
-`execute` is a module-level function of plain data, so it pickles to any worker, and it never
-raises for a run that fails: the failure is its outcome, stored like a result, and the study
-goes on. Each kind reduces its result to a flat dict of numbers (and booleans), the metrics the
-report summarises; wall time is returned beside them, not among them, so the metrics of a run
-are the same wherever and whenever it runs.
+`execute` is a module-level function of plain data (and the run's callable, which pickles by
+name), so it pickles to any worker, and it never raises for a run that fails: the failure is its
+outcome, stored like a result, and the study goes on. A kind of run is any callable taking its
+parameters and `seed` as keywords and returning a result with `to_dict()` or a dict; the result
+is reduced to its flat fields (numbers, yes/no, labels), the metrics the report summarises. Wall
+time is returned beside them, not among them, so the metrics of a run are the same wherever and
+whenever it runs.
 """
 
 from __future__ import annotations
@@ -27,23 +29,37 @@ from factory_sim.search.harness import is_success
 
 from .params import FILE_PARAMS
 from .spec import file_digest
+from .store_check import METRIC_TYPES
 
 #: what `execute` returns: ("ok", metrics, wall seconds) or ("error", message, wall seconds)
 Outcome = tuple[str, Any, float]
-#: each kind of run's runner: (inputs, seed) -> metrics
-RUNNERS: Registry[Callable[[dict[str, Any], int], dict[str, Any]]] = Registry("kind of run")
+#: each kind of run's runner: runner(**inputs, seed=seed) -> a result with to_dict(), or a dict
+RUNNERS: Registry[Callable[..., Any]] = Registry("kind of run")
 
 
-def execute(kind: str, inputs: dict[str, Any], seed: int) -> Outcome:
-    """Run one run and reduce it to its metrics; an exception becomes an "error" outcome."""
+def execute(kind: str | Callable[..., Any], inputs: dict[str, Any], seed: int) -> Outcome:
+    """Run one run of `kind` (a registered name or the callable itself) and reduce it to its
+    metrics; an exception becomes an "error" outcome."""
     start = time.perf_counter()
     try:
-        metrics = RUNNERS[kind](inputs, seed)
+        metrics = flat_metrics(RUNNERS.resolve(kind)(**inputs, seed=seed))
     except Exception as err:   # a failing run is recorded, never fatal to the study
         where = traceback.extract_tb(err.__traceback__)[-1]
         message = f"{type(err).__name__}: {err} (at {where.filename}:{where.lineno})"
         return "error", " ".join(message.splitlines()), time.perf_counter() - start
     return "ok", metrics, time.perf_counter() - start
+
+
+def flat_metrics(result: Any) -> dict[str, Any]:
+    """The fields of a run's result that a table holds: numbers, yes/no, labels and None. Lists
+    and nested records (a round's placements, per-AGV distances) are left out, as the store
+    keeps one row of scalars per run (`METRIC_TYPES`); a numpy scalar becomes its Python value."""
+    fields = result.to_dict() if hasattr(result, "to_dict") else result
+    if not isinstance(fields, dict):
+        raise TypeError(f"a run returned {type(result).__name__}, not a dict or a result with "
+                        "to_dict()")
+    plain = {str(k): v.item() if isinstance(v, np.generic) else v for k, v in fields.items()}
+    return {k: v for k, v in plain.items() if isinstance(v, METRIC_TYPES)}
 
 
 class RunInputError(FactorySimError, ValueError):
@@ -74,7 +90,7 @@ def _files(inputs: dict[str, Any]) -> dict[str, Any]:
 
 
 @RUNNERS.register("round")
-def _round(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
+def _round(*, seed: int, **inputs: Any) -> dict[str, Any]:
     from factory_sim.competition import run_round
     p = _files(inputs)
     r = run_round(seed=seed, floor=_floor(p.pop("layout")), **p)
@@ -86,7 +102,7 @@ def _round(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
 
 
 @RUNNERS.register("shift")
-def _shift(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
+def _shift(*, seed: int, **inputs: Any) -> dict[str, Any]:
     from factory_sim.shift import run_shift
     p = _files(inputs)
     r = run_shift(seed=seed, floor=_floor(p.pop("layout")), **p)
@@ -100,7 +116,7 @@ def _shift(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
 
 
 @RUNNERS.register("patrol")
-def _patrol(inputs: dict[str, Any], seed: int) -> dict[str, Any]:
+def _patrol(*, seed: int, **inputs: Any) -> dict[str, Any]:
     from factory_sim.missions.patrol import load_gas_array, run_patrol
     inputs = _files(inputs)
     scenario, source = load_scenario(inputs["layout"])

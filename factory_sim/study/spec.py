@@ -31,6 +31,7 @@ import itertools
 import json
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -80,6 +81,9 @@ class Study:
     runs: tuple[Run, ...]
     routes: dict[str, tuple[tuple[float, float], ...]]
     seed: int = 0
+    #: what runs each run when it is not the registered kind `kind` (a sweep's callable)
+    runner: Callable[..., Any] | None = dataclasses.field(default=None, compare=False,
+                                                          repr=False)
 
     @property
     def keys(self) -> list[str]:
@@ -141,10 +145,10 @@ def repeat_seed(study_seed: int, repeat: int) -> int:
     return int(np.random.SeedSequence([study_seed, repeat]).generate_state(1)[0])
 
 
-def run_key(kind: str, inputs: dict[str, Any], seed: int) -> str:
-    """The identity of a run: its kind, inputs (files by content, not by name or place) and
-    seed."""
-    named = {k: v["sha256"] if k in FILE_PARAMS and v else v for k, v in inputs.items()}
+def run_key(kind: str, inputs: dict[str, Any], seed: int, files=FILE_PARAMS) -> str:
+    """The identity of a run: its kind, inputs (the parameters in `files` by content, not by
+    name or place) and seed."""
+    named = {k: v["sha256"] if k in files and v else v for k, v in inputs.items()}
     text = json.dumps({"kind": kind, "inputs": named, "seed": seed}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 

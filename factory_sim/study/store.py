@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from factory_sim.errors import FactorySimError
+from factory_sim.registry import describe
 
 from .spec import Study, repeat_seed
 from .store_check import DamagedStore, check_store
@@ -140,6 +141,8 @@ class ResultStore:
                 "source": study.source, "seed": study.seed, "varied": list(study.varied),
                 "sampled": list(study.sampled),
                 "routes": {k: [list(p) for p in v] for k, v in study.routes.items()}}
+        if study.runner is not None:
+            meta["function"] = describe(study.runner)
         with self._transaction():
             self.db.execute("DELETE FROM plan")
             self.db.executemany("INSERT INTO plan VALUES (?, ?, ?, ?, ?)",
@@ -153,7 +156,7 @@ class ResultStore:
         old = self.meta().get("kind")
         if old is not None and old != study.kind:
             raise StoreError(f"{self.folder}: holds the results of a {old} study; this is a "
-                             f"{study.kind} study (choose another -o)")
+                             f"{study.kind} study (choose another result folder)")
 
     def seed_change(self, study: Study) -> str | None:
         """What running `study` here does to the stored runs of the same study under another
@@ -190,6 +193,13 @@ class ResultStore:
         with self._transaction():
             self.db.execute("INSERT OR IGNORE INTO runs VALUES (?, ?, ?, ?, ?, ?)",
                             (key, status, metrics, error, wall_s, now))
+
+    def forget_failures(self, keys: list[str]) -> None:
+        """Delete the failed outcomes of `keys`, so that they run again; results stay. For a
+        sweep from Python, whose failures are most often a bug fixed since in its function."""
+        with self._transaction():
+            self.db.executemany("DELETE FROM runs WHERE key = ? AND status = 'error'",
+                                [(k,) for k in keys])
 
     def rows(self) -> list[Row]:
         """The current plan in order, each run with its outcome if it has one."""

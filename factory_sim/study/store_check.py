@@ -27,8 +27,10 @@ TABLES = {"meta": ["name", "value"],
 REQUIRED_META = {"kind": str, "name": str, "varied": list}
 #: what a run's metric may be: a number, a yes/no, a label (a round's boxes) or nothing
 METRIC_TYPES = (int, float, str, type(None))
-#: the metadata written by later versions, checked when present
-OPTIONAL_META = {"description": str, "source": str, "seed": int, "sampled": list, "routes": dict}
+#: the metadata written by later versions, checked when present; `function` names what a sweep
+#: from Python ran, whose kind is then its own name rather than one of the study file's
+OPTIONAL_META = {"description": str, "source": str, "seed": int, "sampled": list, "routes": dict,
+                 "function": str}
 
 
 class DamagedStore(FactorySimError, ValueError):
@@ -122,7 +124,7 @@ def _meta(db: sqlite3.Connection) -> dict:
         if name in meta and not isinstance(meta[name], kind):
             raise DamagedStore(f"damaged: the study's {name!r} is not a {kind.__name__}: "
                                f"{meta[name]!r:.60}")
-    if meta["kind"] not in PARAMS:
+    if meta["kind"] not in PARAMS and not (meta["kind"] and "function" in meta):
         raise DamagedStore(f"damaged: the study's kind {meta['kind']!r:.30} is not a kind of run")
     if not all(isinstance(v, str) for v in meta["varied"]):
         raise DamagedStore(f"damaged: the study's 'varied' is not a list of names: "

@@ -19,10 +19,10 @@ from matplotlib.ticker import MaxNLocator
 
 from factory_sim.study.params import PatrolParams
 from factory_sim.study.report import (
-    HEADLINE,
     RATES,
     Group,
     fleet_knees,
+    headline,
     metric_range,
     show,
     summarise,
@@ -351,7 +351,7 @@ def _per_value(path: Path, meta: dict, groups: list[Group], varied: list[str]) -
     """Each headline metric against the first numeric varied parameter, or, when none is a
     number, against the first varied parameter with one tick per value; the others are lines."""
     kind = meta["kind"]
-    metrics = [m for m in HEADLINE[kind] if any(m in g.metrics for g in groups)]
+    metrics = headline(kind, groups)
     numeric = [v for v in varied
                if all(isinstance(g.params[v], int | float) and not isinstance(g.params[v], bool)
                       for g in groups)]
