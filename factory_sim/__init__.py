@@ -2,7 +2,7 @@
 
 The floor level as a model to build, step and watch (`FloorModel`, `AgvSpec`,
 `DataCollector`), the runs the `factory-sim` command makes (`run_round`, `run_shift`,
-`run_patrol`), floors and the loaders of the shipped files.
+`run_patrol`), floors, the loaders of the shipped files, and `sweep` over any of them.
 
 Names are imported when first used: the AMR's modules take most of a second to import, and a
 competition round should not wait for them.
@@ -19,6 +19,7 @@ _HOMES = {
     "run_shift": "factory_sim.shift", "run_patrol": "factory_sim.missions.patrol",
     "load_agv": "factory_sim.config.shipped", "load_amr": "factory_sim.config.shipped",
     "load_layout": "factory_sim.config.shipped", "load_scenario": "factory_sim.config.shipped",
+    "sweep": "factory_sim.study",
 }
 __all__ = sorted(_HOMES)
 __version__ = "0.1.0"

@@ -54,3 +54,4 @@ HIL_MAX_TIMEOUTS = 3    # waits in a row for one firmware reply: a dead link wou
 HIL_MAX_RESENDS = 32    # inputs sent again within one wait on bad replies: a babbling firmware
                         # gets no more; 1 % garbled bytes spoil a reply in 6, 32 in a row never
 MAX_STUDY_RUNS = 250_000  # runs of one study: planning them takes ~0.4 GB and seconds
+MAX_STUDY_WORKERS = 1024  # worker processes of one study: each is a process and its memory

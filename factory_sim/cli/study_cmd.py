@@ -10,7 +10,7 @@ import sys
 from contextlib import contextmanager
 from pathlib import Path
 
-from factory_sim.limits import MAX_SEED
+from factory_sim.limits import MAX_SEED, MAX_STUDY_WORKERS
 from factory_sim.study import ResultStore, load_study, run_study
 from factory_sim.study.execute import WorkerLost, check_backend
 from factory_sim.study.report import fleet_knees, summarise, table, write_csvs
@@ -30,7 +30,7 @@ def add_parsers(sub) -> None:
     p.add_argument("file", metavar="STUDY.yaml", help="the study file (see studies/)")
     p.add_argument("-o", "--output", metavar="DIR", required=True, type=folder_name,
                    help="result folder (created if need be)")
-    p.add_argument("--workers", type=bounded_int(1, 1024), default=None,
+    p.add_argument("--workers", type=bounded_int(1, MAX_STUDY_WORKERS), default=None,
                    help="worker processes, or Dask workers for --dask local "
                    "(default: every core)")
     p.add_argument("--dask", metavar="ADDRESS",
