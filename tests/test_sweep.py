@@ -172,6 +172,20 @@ def test_a_registered_kind_is_swept_by_name_on_the_same_runs(tmp_path, monkeypat
     assert CALLS == []
 
 
+def test_a_sweep_of_a_study_files_kind_stores_the_files_runs(tmp_path, capsys):
+    from factory_sim.cli import main
+    rows = sweep("shift", grid={"agvs": [1, 2]}, fixed={"hours": 0.1}, repeats=2, seed=9,
+                 store=tmp_path / "out")
+    assert [(r["agvs"], r["hours"]) for r in rows] == [(1, 0.1)] * 2 + [(2, 0.1)] * 2
+    assert all(r["collisions"] == 0 and r["throughput_per_h"] >= 0 for r in rows)
+    study = tmp_path / "shift.yaml"
+    study.write_text("kind: shift\nseed: 9\nrepeats: 2\nfixed: {hours: 0.1}\n"
+                     "grid: {agvs: [1, 2]}\n")
+    assert main(["study", str(study), "-o", str(tmp_path / "out"), "--workers", "1",
+                 "--json"]) == 0
+    assert '"stored_before": 4, "ran": 0' in capsys.readouterr().out
+
+
 def test_the_store_is_the_one_factory_sim_report_reads(tmp_path, capsys):
     from factory_sim.cli import main
     sweep(draw, grid={"x": [1, 2]}, repeats=3, store=tmp_path)
@@ -241,7 +255,8 @@ def test_bad_input_is_one_line_naming_the_field_and_stores_nothing(tmp_path, kwa
     (lambda x, *, seed: {}, {"x": [1]}, "fn: test_sweep.<lambda> has no name"),
     (42, {"x": [1]}, "fn: expected a callable"),
     ("drwa", {"x": [1]}, "fn: unknown kind of run 'drwa'"),
-    ("round", {"agvs": [1]}, "fn: 'round' is a kind of study file"),
+    ("round", {"agvs": [0]}, "<dict>: grid.agvs[0]: must be >= 1, got 0"),
+    ("shift", {"agvz": [1]}, "<dict>: grid.agvz: unknown parameter 'agvz' for a shift run (did"),
 ])
 def test_a_function_that_cannot_run_the_grid_is_refused(tmp_path, fn, grid, field):
     with pytest.raises(FactorySimError) as err:

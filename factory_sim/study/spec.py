@@ -98,7 +98,33 @@ def load_study(path: str | Path, seed: int | None = None) -> Study:
     its run uses, as `factory-sim patrol --leak` checks it: a leak off the floor or inside an
     obstacle is refused here rather than stored as a failed run."""
     tree = load_yaml(path)
-    file = getattr(tree, "file", str(path))
+    return _expand(tree, getattr(tree, "file", str(path)), seed)
+
+
+def study_in_code(kind: str, *, name: str, fixed: dict[str, Any], grid: dict[str, list],
+                  repeats: int, seed: int) -> Study:
+    """The study a file of these values would be, for a sweep from Python: its values checked
+    and its runs expanded as the file's, so its runs (keys, seeds, results) are the file's too.
+    A problem is a `ConfigError` naming the field, its file `<dict>`."""
+    tree = _tree({"kind": kind, "name": name, "seed": seed, "repeats": repeats,
+                  "fixed": fixed, "grid": grid})
+    return _expand(tree, tree.file, None)
+
+
+def _tree(value: Any) -> Any:
+    """Values given in code as `load_yaml` would give them: mappings with (unknown) lines,
+    tuples as lists."""
+    if isinstance(value, dict):
+        tree = YamlMap("<dict>", None)
+        for k, v in value.items():
+            tree[k], tree.lines[k] = _tree(v), None
+        return tree
+    if isinstance(value, list | tuple):
+        return [_tree(v) for v in value]
+    return value
+
+
+def _expand(tree: Any, file: str, seed: int | None) -> Study:
     if not isinstance(tree, YamlMap):
         raise ConfigError(f"a study file is a mapping, got {describe(tree)}", file=file)
     for key in tree:

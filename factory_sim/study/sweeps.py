@@ -4,7 +4,9 @@
 times, as `factory-sim study` runs a study file: the same seeds (repeat r of every point gets
 `repeat_seed(seed, r)`), run keys, store, resume and workers. `fn` is any callable taking its
 parameters and `seed` as keywords that returns a result with `to_dict()` or a dict: `run_round`,
-`run_shift`, a function of one's own, or the name it is registered under in `RUNNERS`.
+`run_shift`, a function of one's own, or the name it is registered under in `RUNNERS`. The
+name of a study file's kind ("round", "shift", "patrol") plans the runs that file would have,
+checked as its values are: a sweep and the file then share their stored runs.
 
 A run is keyed by `fn`'s name (where it is defined, or its registered name), its parameters and
 its seed, not by `fn`'s code: after changing what `fn` computes, sweep into a new store.
@@ -31,7 +33,7 @@ from factory_sim.registry import describe, origin
 from .execute import StudyError, run_study
 from .params import PARAMS
 from .runs import RUNNERS, flat_metrics
-from .spec import Run, Study, repeat_seed, run_key
+from .spec import Run, Study, repeat_seed, run_key, study_in_code
 from .store import ResultStore
 
 
@@ -80,11 +82,15 @@ def sweep(fn: Callable[..., Any] | str, grid: Mapping[str, Iterable], *,
     fixed = _fixed(fixed)
     grid = _grid(grid, fixed)
     _check_counts(grid, repeats, seed, workers)
-    _check_accepts(runner, kind, grid, fixed)
-    runner = _Fields(runner)
-    if workers != 1 or dask is not None:
-        _check_pickles(runner)
-    study = _plan(runner, kind, grid, fixed, repeats, seed)
+    if kind in PARAMS:   # a study file's kind: planned as the file of these values would be
+        study = study_in_code(kind, name=kind, fixed=fixed, grid=grid, repeats=repeats,
+                              seed=seed)
+    else:
+        _check_accepts(runner, kind, grid, fixed)
+        runner = _Fields(runner)
+        if workers != 1 or dask is not None:
+            _check_pickles(runner)
+        study = _plan(runner, kind, grid, fixed, repeats, seed)
     if store is None:
         with tempfile.TemporaryDirectory(prefix="factory-sim-sweep-") as folder:
             rows = _run(study, folder, workers, dask, progress, keep=None)
@@ -98,10 +104,6 @@ def _runner(fn: Callable[..., Any] | str) -> tuple[Callable[..., Any], str]:
     if isinstance(fn, str):
         if problem := RUNNERS.problem(fn):
             raise StudyError(f"fn: {problem}")
-        if fn in PARAMS:
-            raise StudyError(f"fn: {fn!r} is a kind of study file, whose runs take every "
-                             "parameter resolved; sweep its function (run_round, run_shift, "
-                             "run_patrol) instead")
         return RUNNERS[fn], fn
     if not callable(fn):
         raise StudyError(f"fn: expected a callable or a registered kind of run, got "
