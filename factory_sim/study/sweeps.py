@@ -49,7 +49,7 @@ class RunsFailed(StudyError):
 class _Fields:
     """Runs a sweep's function and keeps the fields of its result that a row needs: not those
     that repeat the run's parameters or seed (a result that echoes its inputs, as `run_shift`'s
-    does). A module-level class, so it pickles to workers, by name and `fn`'s name."""
+    does). A module-level class, so it pickles to workers by reference, as `fn` does."""
 
     def __init__(self, fn: Callable[..., Any]) -> None:
         self.fn = fn
