@@ -58,3 +58,4 @@ MAX_STUDY_RUNS = 250_000  # runs of one study: planning them takes ~0.4 GB and s
 # more once this many seconds went to them, so that checking a study stays a matter of seconds.
 DRY_RUN_SAMPLES = 5
 DRY_RUN_SAMPLE_S = 2.0
+MAX_STUDY_WORKERS = 1024  # worker processes of one study: each is a process and its memory

@@ -113,9 +113,16 @@ def show(value: Any) -> str:
     return str(value)
 
 
+def headline(kind: str, groups: list[Group]) -> list[str]:
+    """The metrics a table or plot shows: the kind's headline ones, or, for a sweep's own kind,
+    every metric its runs gave."""
+    names = HEADLINE.get(kind) or dict.fromkeys(m for g in groups for m in g.metrics)
+    return [m for m in names if any(m in g.metrics for g in groups)]
+
+
 def table(kind: str, groups: list[Group], varied: list[str]) -> str:
     """The summary as aligned text: the varied parameters, run counts, headline metrics."""
-    metrics = [m for m in HEADLINE[kind] if any(m in g.metrics for g in groups)]
+    metrics = headline(kind, groups)
     head = [*varied, "runs", *metrics]
     body = [[show(g.params[v]) for v in varied] + [_counts(g)]
             + [_metric_cell(m, g) for m in metrics] for g in groups]
@@ -130,8 +137,7 @@ def side_by_side(kind: str, columns: list[tuple[str, list[Group]]], varied: list
     """Several summaries of one study (other seeds, other folders) as one table: a row per
     point of the sweep, and under the run counts and each headline metric a column per
     summary, headed by its label. A point one summary lacks is blank there."""
-    metrics = [m for m in HEADLINE[kind]
-               if any(m in g.metrics for _, groups in columns for g in groups)]
+    metrics = headline(kind, [g for _, groups in columns for g in groups])
     keyed = [{_point(g, varied): g for g in groups} for _, groups in columns]
     points = list(dict.fromkeys(p for by_point in keyed for p in by_point))
     blocks = ["runs", *metrics]

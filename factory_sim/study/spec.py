@@ -31,6 +31,7 @@ import itertools
 import json
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -80,6 +81,9 @@ class Study:
     runs: tuple[Run, ...]
     routes: dict[str, tuple[tuple[float, float], ...]]
     seed: int = 0
+    #: what runs each run when it is not the registered kind `kind` (a sweep's callable)
+    runner: Callable[..., Any] | None = dataclasses.field(default=None, compare=False,
+                                                          repr=False)
 
     @property
     def keys(self) -> list[str]:
@@ -94,7 +98,33 @@ def load_study(path: str | Path, seed: int | None = None) -> Study:
     its run uses, as `factory-sim patrol --leak` checks it: a leak off the floor or inside an
     obstacle is refused here rather than stored as a failed run."""
     tree = load_yaml(path)
-    file = getattr(tree, "file", str(path))
+    return _expand(tree, getattr(tree, "file", str(path)), seed)
+
+
+def study_in_code(kind: str, *, name: str, fixed: dict[str, Any], grid: dict[str, list],
+                  repeats: int, seed: int) -> Study:
+    """The study a file of these values would be, for a sweep from Python: its values checked
+    and its runs expanded as the file's, so its runs (keys, seeds, results) are the file's too.
+    A problem is a `ConfigError` naming the field, its file `<dict>`."""
+    tree = _tree({"kind": kind, "name": name, "seed": seed, "repeats": repeats,
+                  "fixed": fixed, "grid": grid})
+    return _expand(tree, tree.file, None)
+
+
+def _tree(value: Any) -> Any:
+    """Values given in code as `load_yaml` would give them: mappings with (unknown) lines,
+    tuples as lists."""
+    if isinstance(value, dict):
+        tree = YamlMap("<dict>", None)
+        for k, v in value.items():
+            tree[k], tree.lines[k] = _tree(v), None
+        return tree
+    if isinstance(value, list | tuple):
+        return [_tree(v) for v in value]
+    return value
+
+
+def _expand(tree: Any, file: str, seed: int | None) -> Study:
     if not isinstance(tree, YamlMap):
         raise ConfigError(f"a study file is a mapping, got {describe(tree)}", file=file)
     for key in tree:
@@ -141,10 +171,10 @@ def repeat_seed(study_seed: int, repeat: int) -> int:
     return int(np.random.SeedSequence([study_seed, repeat]).generate_state(1)[0])
 
 
-def run_key(kind: str, inputs: dict[str, Any], seed: int) -> str:
-    """The identity of a run: its kind, inputs (files by content, not by name or place) and
-    seed."""
-    named = {k: v["sha256"] if k in FILE_PARAMS and v else v for k, v in inputs.items()}
+def run_key(kind: str, inputs: dict[str, Any], seed: int, files=FILE_PARAMS) -> str:
+    """The identity of a run: its kind, inputs (the parameters in `files` by content, not by
+    name or place) and seed."""
+    named = {k: v["sha256"] if k in files and v else v for k, v in inputs.items()}
     text = json.dumps({"kind": kind, "inputs": named, "seed": seed}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
