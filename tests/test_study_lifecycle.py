@@ -209,7 +209,7 @@ def ctrl_c_under_dask(out: Path, moment) -> tuple[int, str]:
     err_file = out.parent / "stderr.txt"
     with err_file.open("wb") as err_out:
         proc = subprocess.Popen([*command, "study", str(out.parent / "study.yaml"), "-o",
-                                 str(out), "--dask", "local", "--workers", "2"],
+                                 str(out), "--dask", "local", "--workers", "2", "--quiet"],
                                 stdout=subprocess.DEVNULL, stderr=err_out,
                                 start_new_session=True)
     try:
