@@ -59,3 +59,12 @@ MAX_STUDY_RUNS = 250_000  # runs of one study: planning them takes ~0.4 GB and s
 DRY_RUN_SAMPLES = 5
 DRY_RUN_SAMPLE_S = 2.0
 MAX_STUDY_WORKERS = 1024  # worker processes of one study: each is a process and its memory
+# MAPF grid floors (MovingAI .map/.scen). The benchmark's largest maps are 1024 x 1024 cells and
+# its scenarios go to a few thousand agents; each agent's goal has a distance table over the
+# free cells (about 12 bytes a cell as int32 and a list), so their product bounds the memory:
+# 100 million entries is ~1.2 GB.
+MAX_MAPF_CELLS = 1_048_576
+MAX_MAPF_AGENTS = 10_000
+MAX_MAPF_TABLE_ENTRIES = 100_000_000
+MAX_MAPF_FILE_BYTES = 64_000_000   # a 1024 x 1024 map is ~1 MB, a 10,000-line scenario ~0.6 MB
+MAX_MAPF_TIME_S = 3_600.0          # a one-shot plan of an hour is far past any benchmark's 10-60 s

@@ -13,7 +13,16 @@ from factory_sim.missions.navigate import NavigationError
 from factory_sim.shift import ShiftError
 from factory_sim.study import StoreError, StudyError
 
-from . import floor_cmds, nav_cmds, patrol_cmd, routes_cmd, serve_cmd, study_cmd, udp_cmd
+from . import (
+    floor_cmds,
+    mapf_cmd,
+    nav_cmds,
+    patrol_cmd,
+    routes_cmd,
+    serve_cmd,
+    study_cmd,
+    udp_cmd,
+)
 from .common import Parser, UsageError
 
 USER_ERRORS = (UsageError, RoundError, ShiftError, NavigationError, ConfigError, FloorError,
@@ -31,6 +40,7 @@ def build_parser() -> Parser:
     routes_cmd.add_parsers(sub)
     udp_cmd.add_parsers(sub)
     serve_cmd.add_parsers(sub)
+    mapf_cmd.add_parsers(sub)
     return parser
 
 
