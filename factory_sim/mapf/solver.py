@@ -1,4 +1,5 @@
-"""The one-shot solver: distance tables for the instance's goals, then the LaCAM search.
+"""The one-shot solver: distance tables for the instance's goals, the LaCAM search for a first
+solution, then neighbourhood search to lower its SOC while the time limit allows.
 
 Planning time counts from here, tables included, as the field's solvers report it.
 """
@@ -12,15 +13,21 @@ import numpy as np
 
 from .instance import Instance
 from .lacam import search
+from .refine import refine
 
-SOLVER_NAME = "lacam-pibt"
+SOLVER_NAME = "lacam-pibt-lns"
+# groups in a row that may fail to lower the SOC before the refinement gives up early: enough
+# to try most late agents a few times, so that small instances end long before the limit
+PATIENCE_PER_AGENT = 4
+MIN_PATIENCE = 200
 
 
 @dataclass(frozen=True)
 class Plan:
     """A solver's answer: one (x, y) per agent at each timestep from the starts to the goals
-    (empty when unsolved), whether it proved that no solution exists, and the sum of the
-    agents' start-goal distances (the lower bound on SOC) from the solver's tables."""
+    (empty when unsolved), whether it proved that no solution exists, the sum of the agents'
+    start-goal distances (the lower bound on SOC) from the solver's tables, and when the first
+    solution was found and its SOC, before refinement."""
 
     solved: bool
     proved_unsolvable: bool
@@ -28,18 +35,43 @@ class Plan:
     comp_time_ms: float
     nodes: int
     soc_lb: int
+    first_solution_ms: float
+    first_soc: int
 
 
-def solve(instance: Instance, time_limit_s: float, seed: int = 0) -> Plan:
-    """Plan the instance within `time_limit_s` (tables included); `seed` breaks the ties."""
+def solve(instance: Instance, time_limit_s: float, seed: int = 0, *,
+          improve: bool = True) -> Plan:
+    """Plan the instance within `time_limit_s` (tables included); `seed` breaks the ties.
+    `improve=False` returns LaCAM's first solution as it is."""
     began = time.perf_counter()
+    deadline = began + time_limit_s
     graph = instance.graph
     rows = graph.distance_rows(list(instance.goals))
     dist = [rows[g] for g in instance.goals]
-    left = time_limit_s - (time.perf_counter() - began)
-    outcome = search(graph.neighbours, dist, graph.cells, list(instance.starts),
-                     list(instance.goals), max(left, 0.0), np.random.default_rng(seed))
-    timesteps = [[graph.xy(v) for v in config] for config in outcome.configurations]
+    goals = list(instance.goals)
+    rng = np.random.default_rng(seed)
+    outcome = search(graph.neighbours, dist, graph.cells, list(instance.starts), goals,
+                     max(deadline - time.perf_counter(), 0.0), rng)
+    configurations = outcome.configurations
+    first_ms = (time.perf_counter() - began) * 1000.0
+    first_soc = sum_of_costs(configurations, goals)
+    if configurations and improve:
+        patience = max(MIN_PATIENCE, PATIENCE_PER_AGENT * len(goals))
+        configurations = refine(graph.neighbours, dist, configurations, goals, deadline, rng,
+                                patience)
+    timesteps = [[graph.xy(v) for v in config] for config in configurations]
     return Plan(bool(timesteps), outcome.proved_unsolvable, timesteps,
                 (time.perf_counter() - began) * 1000.0, outcome.nodes,
-                sum(d[s] for d, s in zip(dist, instance.starts, strict=True)))
+                sum(d[s] for d, s in zip(dist, instance.starts, strict=True)), first_ms,
+                first_soc)
+
+
+def sum_of_costs(configurations: list[tuple[int, ...]], goals: list[int]) -> int:
+    """Per agent, the timestep from which it stays on its goal, summed (0 with no solution)."""
+    total = 0
+    for i, goal in enumerate(goals):
+        t = len(configurations) - 1
+        while t > 0 and configurations[t - 1][i] == goal:
+            t -= 1
+        total += max(t, 0)
+    return total

@@ -1,0 +1,54 @@
+"""One-shot MAPF on the shipped MovingAI-format instances: success, SOC / lower bound, makespan
+and planning time, each solution checked by the independent validator.
+
+    python benchmarks/bench_mapf.py [--time-limit 10] [--seeds 1] [--warehouse 100,200,400,1000]
+                                    [--random 50,100,200,300]
+
+Targets (issue 14): the 161 x 63 warehouse solved at N = 100, 200, 400 and 1,000 within 10 s
+on one core. The instances are made by tools/make_mapf_instances.py.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from factory_sim.mapf import check_solution, load_instance, solve
+
+HERE = Path(__file__).parent / "mapf"
+MAPS = {"warehouse": ("warehouse-161-63.map", "warehouse-161-63-random-1.scen"),
+        "random": ("random-32-32-20.map", "random-32-32-20-random-1.scen")}
+
+
+def counts(text: str) -> list[int]:
+    return [int(n) for n in text.split(",") if n]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--time-limit", type=float, default=10.0)
+    parser.add_argument("--seeds", type=int, default=1, help="runs per instance, seeds 0..S-1")
+    parser.add_argument("--warehouse", type=counts, default=[100, 200, 400, 1000])
+    parser.add_argument("--random", type=counts, default=[50, 100, 200, 300])
+    args = parser.parse_args()
+    print(f"{'map':10} {'N':>5} {'seed':>4} {'solved':>6} {'SOC/LB':>7} {'SOC':>7} "
+          f"{'LB':>7} {'makespan':>8} {'time ms':>8} {'nodes':>7}")
+    for name, ns in (("warehouse", args.warehouse), ("random", args.random)):
+        map_file, scen_file = (str(HERE / f) for f in MAPS[name])
+        for n in ns:
+            instance = load_instance(map_file, scen_file, n)
+            for seed in range(args.seeds):
+                plan = solve(instance, args.time_limit, seed)
+                if plan.solved:
+                    c = check_solution(instance.grid.free, [e.start for e in instance.agents],
+                                       [e.goal for e in instance.agents], plan.timesteps)
+                    quality = (f"{c.soc / c.soc_lb:7.3f} {c.soc:7d} {c.soc_lb:7d} "
+                               f"{c.makespan:8d}")
+                else:
+                    quality = f"{'-':>7} {'-':>7} {plan.soc_lb:7d} {'-':>8}"
+                print(f"{name:10} {n:5d} {seed:4d} {'yes' if plan.solved else 'no':>6} "
+                      f"{quality} {plan.comp_time_ms:8.0f} {plan.nodes:7d}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

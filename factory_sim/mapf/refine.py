@@ -1,0 +1,182 @@
+"""Improving a solution while time is left: large neighbourhood search over the agents' paths.
+
+LaCAM's first solution is found fast but PIBT's greed costs SOC: an agent parked on its goal is
+pushed off it late by a passer-by, or a whole group queues in an aisle. Here a few agents at a
+time (one that arrives late and the agents on its shortest route) give up their paths and are
+replanned one after another, in random order, by space-time A* around everyone else's paths.
+The group's new paths are kept only if their summed cost falls, so the solution stays valid and
+its SOC never rises. This is the neighbourhood search of MAPF-LNS, with LaCAM's solution as the
+start instead of a prioritised plan.
+"""
+
+from __future__ import annotations
+
+import heapq
+import time
+
+import numpy as np
+
+# agents replanned together: one late agent and others met on its route
+_GROUP_SIZES = (2, 4, 8)
+# space-time states one replanning may expand: an agent that must wait long for its goal can
+# make A* sweep (cells x timesteps); such a group is given up (~50 ms) and another one tried
+MAX_EXPANSIONS = 4_000
+
+
+class _Table:
+    """Who stands where, when: every agent's path, and each agent at its goal from its arrival."""
+
+    def __init__(self, paths: list[list[int]], goals: list[int], cells: int) -> None:
+        self.at: dict[tuple[int, int], int] = {}   # (t, cell) -> agent, t below arrival
+        self.visits: list[dict[int, int]] = [{} for _ in range(cells)]   # cell -> {t: agent}
+        self.parked_from = [-1] * cells            # goal cell -> the owner's arrival time
+        self.paths = paths
+        self.goals = goals
+        self.owner = {g: i for i, g in enumerate(goals)}   # goal cell -> its agent
+        for i in range(len(paths)):
+            self.add(i)
+
+    def add(self, i: int) -> None:
+        path = self.paths[i]
+        for t, v in enumerate(path[:-1]):
+            self.at[t, v] = i
+            self.visits[v][t] = i
+        self.parked_from[self.goals[i]] = len(path) - 1
+
+    def remove(self, i: int) -> None:
+        path = self.paths[i]
+        for t, v in enumerate(path[:-1]):
+            del self.at[t, v]
+            del self.visits[v][t]
+        self.parked_from[self.goals[i]] = -1
+
+    def who(self, t: int, v: int) -> int:
+        """The agent on cell `v` at time `t`, or -1."""
+        who = self.at.get((t, v), -1)
+        if who == -1 and 0 <= self.parked_from[v] <= t:
+            return self.owner[v]
+        return who
+
+
+def refine(neighbours: list[list[int]], dist: list[list[int]], configurations, goals: list[int],
+           deadline: float, rng: np.random.Generator, patience: int) -> list[tuple[int, ...]]:
+    """A solution no worse than `configurations` (same starts and goals), improved until
+    `deadline` (a `time.perf_counter()` value), or until `patience` groups in a row brought
+    nothing, or no agent arrives later than its distance."""
+    n = len(goals)
+    paths = [_agent_path(configurations, i, goals[i]) for i in range(n)]
+    table = _Table(paths, goals, len(neighbours))
+    idle = 0
+    while time.perf_counter() < deadline and idle < patience:
+        late = [i for i in range(n) if len(paths[i]) - 1 > dist[i][paths[i][0]]]
+        if not late:
+            break
+        delay = np.array([len(paths[i]) - 1 - dist[i][paths[i][0]] for i in late], dtype=float)
+        agent = late[int(rng.choice(len(late), p=delay / delay.sum()))]
+        group = _group(agent, neighbours, dist, table, int(rng.choice(_GROUP_SIZES)))
+        if _replan(group, neighbours, dist, table, rng, deadline):
+            idle = 0
+        else:
+            idle += 1
+    return _configurations(paths)
+
+
+def _agent_path(configurations, i: int, goal: int) -> list[int]:
+    """Agent i's cells up to its arrival (from when it stays on its goal to the end)."""
+    arrival = len(configurations) - 1
+    while arrival > 0 and configurations[arrival - 1][i] == goal:
+        arrival -= 1
+    return [configurations[t][i] for t in range(arrival + 1)]
+
+
+def _group(agent: int, neighbours, dist, table: _Table, size: int) -> list[int]:
+    """`agent`, the agents that cross its goal (they may be why it arrives late), the last
+    first, and those found on the cells of one of its shortest routes, first met first."""
+    group = [agent]
+    crossings = table.visits[table.goals[agent]]
+    for t in sorted(crossings, reverse=True):   # the last to cross it first
+        if len(group) < size and crossings[t] not in group:
+            group.append(crossings[t])
+    v = table.paths[agent][0]
+    d = dist[agent]
+    t = 0
+    while d[v] > 0 and len(group) < size:
+        v = min(neighbours[v], key=d.__getitem__)
+        t += 1
+        for who in (table.at.get((t, v), -1), table.at.get((t - 1, v), -1),
+                    table.owner.get(v, -1)):
+            if who not in (-1, *group):
+                group.append(who)
+    return group[:size]
+
+
+def _replan(group, neighbours, dist, table: _Table, rng, deadline: float) -> bool:
+    """Replan `group` in a random order around the others; keep it only if cheaper."""
+    old = {i: table.paths[i] for i in group}
+    for i in group:
+        table.remove(i)
+    budget = sum(len(p) - 1 for p in old.values())
+    spent = 0
+    done = []
+    for i in rng.permutation(group).tolist():
+        path = _space_time_astar(i, neighbours, dist[i], table, old[i][0],
+                                 budget - spent - sum(dist[j][old[j][0]] for j in group
+                                                      if j != i and j not in done), deadline)
+        if path is None:
+            break
+        table.paths[i] = path
+        table.add(i)
+        done.append(i)
+        spent += len(path) - 1
+    if len(done) == len(group) and spent < budget:
+        return True
+    for i in done:
+        table.remove(i)
+    for i in group:
+        table.paths[i] = old[i]
+        table.add(i)
+    return False
+
+
+def _space_time_astar(i: int, neighbours, d: list[int], table: _Table, start: int,
+                      limit: int, deadline: float) -> list[int] | None:
+    """Agent i's earliest arrival (at most `limit` steps) at its goal, never meeting or
+    swapping with another agent, and staying on its goal once there; None if none."""
+    goal = table.goals[i]
+    if d[start] > limit:
+        return None
+    last_visit = max(table.visits[goal], default=-1)   # others pass over the goal until then
+    at, parked_from = table.at, table.parked_from
+    frontier = [(d[start], 0, start)]   # (f, -t, cell): the deepest first among equal f
+    parent = {(start, 0): None}
+    expanded = 0
+    while frontier:
+        _, t, v = heapq.heappop(frontier)
+        t = -t
+        if v == goal and t > last_visit:
+            path = [v]
+            node = (v, t)
+            while (node := parent[node]) is not None:
+                path.append(node[0])
+            path.reverse()
+            return path
+        expanded += 1
+        if expanded > MAX_EXPANSIONS or (expanded & 1023 == 0
+                                         and time.perf_counter() > deadline):
+            return None
+        for u in (*neighbours[v], v):
+            if t + 1 + d[u] > limit or (u, t + 1) in parent:
+                continue
+            if (t + 1, u) in at or 0 <= parked_from[u] <= t + 1:
+                continue
+            j = at.get((t, u), -1)   # an agent parked on u does not move: no swap with it
+            if j != -1 and u != v and table.who(t + 1, v) == j:
+                continue   # j comes from u to v as i goes from v to u: a swap
+            parent[u, t + 1] = (v, t)
+            heapq.heappush(frontier, (t + 1 + d[u], -t - 1, u))
+    return None
+
+
+def _configurations(paths: list[list[int]]) -> list[tuple[int, ...]]:
+    horizon = max(len(p) for p in paths)
+    return [tuple(p[min(t, len(p) - 1)] for p in paths) for t in range(horizon)]
