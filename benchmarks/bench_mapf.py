@@ -1,6 +1,10 @@
 """One-shot MAPF on the shipped MovingAI-format instances: success, SOC / lower bound, makespan
 and planning time, each solution checked by the independent validator.
 
+For each run: LaCAM's first solution (its SOC / lower bound and the time to it, distance tables
+included) and the solution after refinement within the time limit (its SOC / lower bound,
+makespan and the whole planning time).
+
     python benchmarks/bench_mapf.py [--time-limit 10] [--seeds 1] [--warehouse 100,200,400,1000]
                                     [--random 50,100,200,300]
 
@@ -31,14 +35,15 @@ def main() -> None:
     parser.add_argument("--warehouse", type=counts, default=[100, 200, 400, 1000])
     parser.add_argument("--random", type=counts, default=[50, 100, 200, 300])
     args = parser.parse_args()
-    print(f"{'map':10} {'N':>5} {'seed':>4} {'solved':>6} {'SOC/LB':>7} {'SOC':>7} "
-          f"{'LB':>7} {'makespan':>8} {'time ms':>8} {'nodes':>7}")
+    print(f"{'map':10} {'N':>5} {'seed':>4} {'solved':>6} {'first':>7} {'1st ms':>7} "
+          f"{'SOC/LB':>7} {'SOC':>7} {'LB':>7} {'makespan':>8} {'time ms':>8} {'nodes':>7}")
     for name, ns in (("warehouse", args.warehouse), ("random", args.random)):
         map_file, scen_file = (str(HERE / f) for f in MAPS[name])
         for n in ns:
             instance = load_instance(map_file, scen_file, n)
             for seed in range(args.seeds):
                 plan = solve(instance, args.time_limit, seed)
+                first = f"{plan.first_soc / plan.soc_lb:7.3f}" if plan.solved else f"{'-':>7}"
                 if plan.solved:
                     c = check_solution(instance.grid.free, [e.start for e in instance.agents],
                                        [e.goal for e in instance.agents], plan.timesteps)
@@ -46,8 +51,9 @@ def main() -> None:
                                f"{c.makespan:8d}")
                 else:
                     quality = f"{'-':>7} {'-':>7} {plan.soc_lb:7d} {'-':>8}"
-                print(f"{name:10} {n:5d} {seed:4d} {'yes' if plan.solved else 'no':>6} "
-                      f"{quality} {plan.comp_time_ms:8.0f} {plan.nodes:7d}", flush=True)
+                print(f"{name:10} {n:5d} {seed:4d} {'yes' if plan.solved else 'no':>6} {first} "
+                      f"{plan.first_solution_ms:7.0f} {quality} {plan.comp_time_ms:8.0f} "
+                      f"{plan.nodes:7d}", flush=True)
 
 
 if __name__ == "__main__":

@@ -16,18 +16,22 @@ import time
 
 import numpy as np
 
-# agents replanned together: one late agent and others met on its route
-_GROUP_SIZES = (2, 4, 8)
+# agents replanned together: one late agent and the last to cross its goal or met on its
+# route; measured on the warehouse at 400 agents, pairs and triples gain most in 10 s (SOC / LB
+# 1.11, against 1.25 with 2 or 4 and 1.37 with 4 to 16)
+_GROUP_SIZES = (2, 3)
 # space-time states one replanning may expand: an agent that must wait long for its goal can
 # make A* sweep (cells x timesteps); such a group is given up (~50 ms) and another one tried
 MAX_EXPANSIONS = 4_000
 
 
 class _Table:
-    """Who stands where, when: every agent's path, and each agent at its goal from its arrival."""
+    """Who stands where, when: every agent's path, and each agent at its goal from its arrival.
+    A (time, cell) pair is the one integer ``t * cells + cell``, the cheapest key to hash."""
 
     def __init__(self, paths: list[list[int]], goals: list[int], cells: int) -> None:
-        self.at: dict[tuple[int, int], int] = {}   # (t, cell) -> agent, t below arrival
+        self.cells = cells
+        self.at: dict[int, int] = {}               # (t, cell) -> agent, t below arrival
         self.visits: list[dict[int, int]] = [{} for _ in range(cells)]   # cell -> {t: agent}
         self.parked_from = [-1] * cells            # goal cell -> the owner's arrival time
         self.paths = paths
@@ -39,20 +43,20 @@ class _Table:
     def add(self, i: int) -> None:
         path = self.paths[i]
         for t, v in enumerate(path[:-1]):
-            self.at[t, v] = i
+            self.at[t * self.cells + v] = i
             self.visits[v][t] = i
         self.parked_from[self.goals[i]] = len(path) - 1
 
     def remove(self, i: int) -> None:
         path = self.paths[i]
         for t, v in enumerate(path[:-1]):
-            del self.at[t, v]
+            del self.at[t * self.cells + v]
             del self.visits[v][t]
         self.parked_from[self.goals[i]] = -1
 
     def who(self, t: int, v: int) -> int:
         """The agent on cell `v` at time `t`, or -1."""
-        who = self.at.get((t, v), -1)
+        who = self.at.get(t * self.cells + v, -1)
         if who == -1 and 0 <= self.parked_from[v] <= t:
             return self.owner[v]
         return who
@@ -103,7 +107,8 @@ def _group(agent: int, neighbours, dist, table: _Table, size: int) -> list[int]:
     while d[v] > 0 and len(group) < size:
         v = min(neighbours[v], key=d.__getitem__)
         t += 1
-        for who in (table.at.get((t, v), -1), table.at.get((t - 1, v), -1),
+        key = t * table.cells + v
+        for who in (table.at.get(key, -1), table.at.get(key - table.cells, -1),
                     table.owner.get(v, -1)):
             if who not in (-1, *group):
                 group.append(who)
@@ -146,33 +151,35 @@ def _space_time_astar(i: int, neighbours, d: list[int], table: _Table, start: in
     if d[start] > limit:
         return None
     last_visit = max(table.visits[goal], default=-1)   # others pass over the goal until then
-    at, parked_from = table.at, table.parked_from
+    at, parked_from, cells = table.at, table.parked_from, table.cells
     frontier = [(d[start], 0, start)]   # (f, -t, cell): the deepest first among equal f
-    parent = {(start, 0): None}
+    parent = {start: -1}                # state t * cells + cell -> the state before it
     expanded = 0
     while frontier:
         _, t, v = heapq.heappop(frontier)
         t = -t
+        here = t * cells + v
         if v == goal and t > last_visit:
-            path = [v]
-            node = (v, t)
-            while (node := parent[node]) is not None:
-                path.append(node[0])
+            path = []
+            while here != -1:
+                path.append(here % cells)
+                here = parent[here]
             path.reverse()
             return path
         expanded += 1
         if expanded > MAX_EXPANSIONS or (expanded & 1023 == 0
                                          and time.perf_counter() > deadline):
             return None
+        now, later = here - v, here - v + cells   # t * cells, (t + 1) * cells
         for u in (*neighbours[v], v):
-            if t + 1 + d[u] > limit or (u, t + 1) in parent:
+            state = later + u
+            if t + 1 + d[u] > limit or state in parent or state in at or \
+                    0 <= parked_from[u] <= t + 1:
                 continue
-            if (t + 1, u) in at or 0 <= parked_from[u] <= t + 1:
-                continue
-            j = at.get((t, u), -1)   # an agent parked on u does not move: no swap with it
+            j = at.get(now + u, -1)   # an agent parked on u does not move: no swap with it
             if j != -1 and u != v and table.who(t + 1, v) == j:
                 continue   # j comes from u to v as i goes from v to u: a swap
-            parent[u, t + 1] = (v, t)
+            parent[state] = here
             heapq.heappush(frontier, (t + 1 + d[u], -t - 1, u))
     return None
 
