@@ -3,7 +3,8 @@
 LaCAM's first solution is found fast but PIBT's greed costs SOC: an agent parked on its goal is
 pushed off it late by a passer-by, or a whole group queues in an aisle. Here a few agents at a
 time (one that arrives late and the agents on its shortest route) give up their paths and are
-replanned one after another, in random order, by space-time A* around everyone else's paths.
+replanned one after another, in random order, by space-time A* around everyone else's paths;
+the group's size is drawn by how much each size has gained lately.
 The group's new paths are kept only if their summed cost falls, so the solution stays valid and
 its SOC never rises. This is the neighbourhood search of MAPF-LNS, with LaCAM's solution as the
 start instead of a prioritised plan.
@@ -17,9 +18,10 @@ import time
 import numpy as np
 
 # agents replanned together: one late agent and the last to cross its goal or met on its
-# route; measured on the warehouse at 400 agents, pairs and triples gain most in 10 s (SOC / LB
-# 1.11, against 1.25 with 2 or 4 and 1.37 with 4 to 16)
-_GROUP_SIZES = (2, 3)
+# route. A size is drawn in proportion to its recent gain per agent replanned (adaptive LNS),
+# since which size pays depends on the map and how crowded it is
+_GROUP_SIZES = (2, 3, 4, 6, 8)
+_REACTION = 0.1   # how fast a size's weight follows its latest gain
 # space-time states one replanning may expand: an agent that must wait long for its goal can
 # make A* sweep (cells x timesteps); such a group is given up (~50 ms) and another one tried
 MAX_EXPANSIONS = 4_000
@@ -71,17 +73,18 @@ def refine(neighbours: list[list[int]], dist: list[list[int]], configurations, g
     paths = [_agent_path(configurations, i, goals[i]) for i in range(n)]
     table = _Table(paths, goals, len(neighbours))
     idle = 0
+    weights = np.ones(len(_GROUP_SIZES))   # each size's recent gain per agent replanned
     while time.perf_counter() < deadline and idle < patience:
         late = [i for i in range(n) if len(paths[i]) - 1 > dist[i][paths[i][0]]]
         if not late:
             break
         delay = np.array([len(paths[i]) - 1 - dist[i][paths[i][0]] for i in late], dtype=float)
         agent = late[int(rng.choice(len(late), p=delay / delay.sum()))]
-        group = _group(agent, neighbours, dist, table, int(rng.choice(_GROUP_SIZES)))
-        if _replan(group, neighbours, dist, table, rng, deadline):
-            idle = 0
-        else:
-            idle += 1
+        k = int(rng.choice(len(_GROUP_SIZES), p=weights / weights.sum()))
+        group = _group(agent, neighbours, dist, table, _GROUP_SIZES[k])
+        gain = _replan(group, neighbours, dist, table, rng, deadline)
+        weights[k] = max((1 - _REACTION) * weights[k] + _REACTION * gain / len(group), 1e-3)
+        idle = 0 if gain else idle + 1
     return _configurations(paths)
 
 
@@ -115,8 +118,9 @@ def _group(agent: int, neighbours, dist, table: _Table, size: int) -> list[int]:
     return group[:size]
 
 
-def _replan(group, neighbours, dist, table: _Table, rng, deadline: float) -> bool:
-    """Replan `group` in a random order around the others; keep it only if cheaper."""
+def _replan(group, neighbours, dist, table: _Table, rng, deadline: float) -> int:
+    """Replan `group` in a random order around the others; keep it only if cheaper. The
+    gain in SOC (0 if the old paths stay)."""
     old = {i: table.paths[i] for i in group}
     for i in group:
         table.remove(i)
@@ -134,13 +138,13 @@ def _replan(group, neighbours, dist, table: _Table, rng, deadline: float) -> boo
         done.append(i)
         spent += len(path) - 1
     if len(done) == len(group) and spent < budget:
-        return True
+        return budget - spent
     for i in done:
         table.remove(i)
     for i in group:
         table.paths[i] = old[i]
         table.add(i)
-    return False
+    return 0
 
 
 def _space_time_astar(i: int, neighbours, d: list[int], table: _Table, start: int,
