@@ -3,7 +3,7 @@
 LaCAM's first solution is found fast but PIBT's greed costs SOC: an agent parked on its goal is
 pushed off it late by a passer-by, or a whole group queues in an aisle. Here a few agents at a
 time (one that arrives late and the agents on its shortest route) give up their paths and are
-replanned one after another, in random order, by space-time A* around everyone else's paths;
+replanned one after another (the late one first) by space-time A* around everyone else's paths;
 the group's size is drawn by how much each size has gained lately.
 The group's new paths are kept only if their summed cost falls, so the solution stays valid and
 its SOC never rises. This is the neighbourhood search of MAPF-LNS, with LaCAM's solution as the
@@ -119,7 +119,8 @@ def _group(agent: int, neighbours, dist, table: _Table, size: int) -> list[int]:
 
 
 def _replan(group, neighbours, dist, table: _Table, rng, deadline: float) -> int:
-    """Replan `group` in a random order around the others; keep it only if cheaper. The
+    """Replan `group` around the others, its late agent first (so that the rest route round
+    its goal once it is there) and the rest in a random order; keep it only if cheaper. The
     gain in SOC (0 if the old paths stay)."""
     old = {i: table.paths[i] for i in group}
     for i in group:
@@ -127,7 +128,7 @@ def _replan(group, neighbours, dist, table: _Table, rng, deadline: float) -> int
     budget = sum(len(p) - 1 for p in old.values())
     spent = 0
     done = []
-    for i in rng.permutation(group).tolist():
+    for i in [group[0], *rng.permutation(group[1:]).tolist()]:
         path = _space_time_astar(i, neighbours, dist[i], table, old[i][0],
                                  budget - spent - sum(dist[j][old[j][0]] for j in group
                                                       if j != i and j not in done), deadline)
