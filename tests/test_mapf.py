@@ -271,3 +271,11 @@ def test_the_instance_tool_is_deterministic_and_made_the_shipped_files(tmp_path)
                               str(shipped / "warehouse-161-63-random-1.scen"), 1000)
     assert (warehouse.grid.width, warehouse.grid.height) == (161, 63)
     assert len(set(warehouse.starts)) == len(set(warehouse.goals)) == 1000
+
+
+def test_every_movingai_cell_letter_reads_as_free_or_blocked(tmp_path):
+    from factory_sim.mapf import read_map
+    path = tmp_path / "letters.map"
+    path.write_text("type octile\nheight 2\nwidth 4\nmap\n.GS@\nOTW.\n")
+    assert read_map(str(path)).free.tolist() == [[True, True, True, False],
+                                                 [False, False, False, True]]
