@@ -55,17 +55,17 @@ def check_boxes(round_no: int, boxes: str, slots: int) -> tuple[PartType, ...]:
     try:
         types = parse_boxes(boxes)
     except ValueError as err:
-        raise RoundError(f"--boxes: {err}") from None
+        raise RoundError(f"boxes: {err}") from None
     if len(types) != slots:
-        raise RoundError(f"--boxes: {boxes!r} has {len(types)} parts; the field has {slots} "
+        raise RoundError(f"boxes: {boxes!r} has {len(types)} parts; the field has {slots} "
                          "incoming slots")
     allowed = ROUND_TYPES[round_no]
     extra = [t for t in types if t not in allowed]
     if extra:
-        raise RoundError(f"--boxes: round {round_no} has no {extra[0].name.lower()} parts "
+        raise RoundError(f"boxes: round {round_no} has no {extra[0].name.lower()} parts "
                          f"(allowed: {''.join(t.letter for t in allowed)})")
     if round_no == 2 and PartType.SEMI not in types:
-        raise RoundError(f"--boxes: round 2 has at least one semi-processed part (G); {boxes!r} "
+        raise RoundError(f"boxes: round 2 has at least one semi-processed part (G); {boxes!r} "
                          "has none")
     return types
 
@@ -116,9 +116,9 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
     (`routes.table_router`) instead of the router's own search.
     """
     if rules not in RULES:
-        raise RoundError(f"--rules: {rules!r} is not a rule set (use 2019 or 2022)")
+        raise RoundError(f"rules: {rules!r} is not a rule set (use 2019 or 2022)")
     if isinstance(agvs, bool) or not isinstance(agvs, int) or agvs < 1:
-        raise RoundError(f"--agvs: need at least one AGV, got {agvs}")
+        raise RoundError(f"agvs: need at least one AGV, got {agvs}")
     if floor is None:
         if not isinstance(layout, LayoutConfig):
             layout, source = load_layout(layout)
@@ -128,19 +128,19 @@ def run_round(round: int = 1, boxes: str | None = None, agvs: int = 1, start: st
     agv_cfg = robot if isinstance(robot, AgvConfig) else agv_for_layout(floor.layout,
                                                                           floor.source, robot)
     if start not in floor.starts:
-        raise RoundError(f"--start: {start!r} is not a start area of this layout "
+        raise RoundError(f"start: {start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")
     incoming = floor.places_of_kind("incoming")
     rng = SeededGenerator(seed)
     types = draw_boxes(round, boxes, len(incoming), rng)
     if routes not in ROUTE_SOURCES:
-        raise RoundError(f"--routes: {routes!r} is not a route source (use router or tables)")
+        raise RoundError(f"routes: {routes!r} is not a route source (use router or tables)")
     router = None
     if routes == "tables":
         try:
             router = table_router_for(floor, agv_cfg, start)
         except ValueError as err:   # a floor or robot the table format cannot express
-            raise RoundError(f"--routes tables: {err}") from None
+            raise RoundError(f"routes: the route tables cannot drive this floor: {err}") from None
     run = FloorModel(floor, agvs, agv_cfg, start, rng=rng, part_types=ROUND_TYPES[round],
                      delay=delay, dispatch=dispatch, traffic=traffic, router=router)
     for place, ptype in zip(incoming, types, strict=True):

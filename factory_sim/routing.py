@@ -77,7 +77,7 @@ class Router:
                     f"{floor.source}: robot {agv.name!r}: back_off_m {agv.back_off_m:g} m is "
                     f"not shorter than the lane of {place.name} ({floor.length(node, lane):.3f}"
                     " m): backing off a part there would leave the line; "
-                    + (f"for this layout use its own AGV, --robot {floor.layout.robot}"
+                    + (f"for this layout use its own AGV, {floor.layout.robot}"
                        if floor.layout.robot else "use a robot with a shorter back_off_m"))
         self.floor = floor
         self.agv = agv

@@ -54,7 +54,7 @@ def start_shift(floor: Floor, robot: AgvConfig | str | None, agvs: int, start: s
     """A fleet ready to work `floor` with parts arriving continuously, on `env` (a clock of
     its own at zero by default)."""
     if start not in floor.starts:
-        raise ShiftError(f"--start: {start!r} is not a start area of this layout "
+        raise ShiftError(f"start: {start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")
     agv_cfg = (robot if isinstance(robot, AgvConfig)
                else agv_for_layout(floor.layout, floor.source, robot, DEFAULT_AGV))
@@ -73,9 +73,9 @@ def run_shift(agvs: int = 20, hours: float = 8.0, seed: int = 0, layout=DEFAULT_
               floor: Floor | None = None, audit: bool = True) -> ShiftResult:
     """Run one shift. `audit=False` skips the event-log checks (collisions are then -1)."""
     if isinstance(agvs, bool) or not isinstance(agvs, int) or agvs < 1:
-        raise ShiftError(f"--agvs: need at least one AGV, got {agvs}")
+        raise ShiftError(f"agvs: need at least one AGV, got {agvs}")
     if not hours > 0:
-        raise ShiftError(f"--hours: must be > 0, got {hours}")
+        raise ShiftError(f"hours: must be > 0, got {hours}")
     if floor is None:
         cfg, source = load_layout(layout)
         floor = Floor(cfg, source)

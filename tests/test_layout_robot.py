@@ -49,7 +49,7 @@ def test_a_robot_too_big_for_the_field_is_told_the_fields_own(capsys):
     assert main(["shift", "--layout", "robot_at_factory_lite.yaml", "--robot",
                  "factory_agv.yaml", "--hours", "0.1"]) == 2
     err = capsys.readouterr().err
-    assert "back_off_m 0.5 m" in err and "--robot raf_lite_agv.yaml" in err
+    assert "back_off_m 0.5 m" in err and "use its own AGV, raf_lite_agv.yaml" in err
     assert err.count("\n") == 1
 
 

@@ -124,7 +124,7 @@ def test_dask_without_the_extra_is_one_line_and_creates_nothing(tmp_path, capsys
     monkeypatch.setitem(sys.modules, "distributed", None)   # `import distributed` now fails
     path = write(tmp_path, SHIFTS)
     err = refused(tmp_path, path, capsys, "--dask", address)
-    assert "--dask needs the dask extra" in err
+    assert "--dask: needs the dask extra" in err
 
 
 def test_dask_without_the_extra_leaves_a_folders_results_as_they_were(tmp_path, capsys,

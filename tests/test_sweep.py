@@ -255,7 +255,7 @@ def test_bad_input_is_one_line_naming_the_field_and_stores_nothing(tmp_path, kwa
     (lambda x, *, seed: {}, {"x": [1]}, "fn: test_sweep.<lambda> has no name"),
     (42, {"x": [1]}, "fn: expected a callable"),
     ("drwa", {"x": [1]}, "fn: unknown kind of run 'drwa'"),
-    ("round", {"agvs": [0]}, "<dict>: grid.agvs[0]: must be >= 1, got 0"),
+    ("round", {"agvs": [0]}, "<dict>: grid.agvs[0]: must be >= 1 AGVs, got 0 AGVs"),
     ("shift", {"agvz": [1]}, "<dict>: grid.agvz: unknown parameter 'agvz' for a shift run (did"),
 ])
 def test_a_function_that_cannot_run_the_grid_is_refused(tmp_path, fn, grid, field):

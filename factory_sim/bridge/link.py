@@ -40,20 +40,22 @@ def parse_address(text: str, option: str) -> tuple[str, int]:
     return info[0][4][0], port
 
 
-def require_loopback(address: tuple[str, int], option: str) -> None:
-    """A BridgeError unless `address` is on this machine (127.0.0.0/8)."""
+def require_loopback(address: tuple[str, int], option: str,
+                     permission: str = "allow_remote") -> None:
+    """A BridgeError unless `address` is on this machine (127.0.0.0/8). `option` and
+    `permission` are what the caller calls the address and the leave to reach further."""
     if not ipaddress.ip_address(address[0]).is_loopback:
         raise BridgeError(f"{option}: {address[0]} is not a loopback address; reaching beyond "
-                          "this machine needs --allow-remote")
+                          f"this machine needs {permission}")
 
 
 def open_socket(address: tuple[str, int], *, allow_remote: bool = False,
-                option: str = "--listen") -> socket.socket:
+                option: str = "address", permission: str = "allow_remote") -> socket.socket:
     """A non-blocking UDP socket bound to `address`; a non-loopback address needs
     `allow_remote`. No SO_REUSEADDR, so a port another program holds is an error here."""
     host, port = address
     if not allow_remote:
-        require_loopback(address, option)
+        require_loopback(address, option, permission)
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     try:
         sock.bind((host, port))

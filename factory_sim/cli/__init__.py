@@ -14,7 +14,7 @@ from factory_sim.shift import ShiftError
 from factory_sim.study import StoreError, StudyError
 
 from . import floor_cmds, nav_cmds, patrol_cmd, routes_cmd, serve_cmd, study_cmd, udp_cmd
-from .common import Parser, UsageError
+from .common import Parser, UsageError, in_cli_terms
 
 USER_ERRORS = (UsageError, RoundError, ShiftError, NavigationError, ConfigError, FloorError,
                StudyError, StoreError)
@@ -35,11 +35,12 @@ def build_parser() -> Parser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    parser, args = build_parser(), None
     try:
-        args = build_parser().parse_args(argv)
+        args = parser.parse_args(argv)
         return args.run(args)
     except USER_ERRORS as err:
-        print(f"factory-sim: error: {err}", file=sys.stderr)
+        print(f"factory-sim: error: {in_cli_terms(err, parser, args)}", file=sys.stderr)
         return 2
     except BrokenPipeError:   # the reader of stdout went away (e.g. `| head`): not an error
         sys.stdout = None

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from factory_sim.config import ConfigError
 from factory_sim.config.build import bound_problem
 from factory_sim.config.layout import COORD
 from factory_sim.config.scenario import grid_problem
@@ -146,3 +147,22 @@ def add_common_options(parser, plot_help: str) -> None:
                         help="seed of the run's random numbers (default 0)")
     parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
     parser.add_argument("--plot", metavar="FILE.png", help=plot_help)
+
+
+def in_cli_terms(err: Exception, parser: argparse.ArgumentParser, args) -> str:
+    """A library error as the command line says it: the library names a parameter (`boxes:`),
+    the command its option (`--boxes:`). The first or, after a file's name, the second part of
+    the message is renamed when the command has an option of that name. A ConfigError's parts
+    name a file's fields, not options, and are left as they are."""
+    message = str(err)
+    if args is None or isinstance(err, ConfigError):
+        return message
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    flags = {a.dest: max(a.option_strings, key=len)
+             for a in commands.choices[args.command]._actions if a.option_strings}
+    parts = message.split(": ")
+    for i, part in enumerate(parts[:2]):
+        if part in flags:
+            parts[i] = flags[part]
+            return ": ".join(parts)
+    return message

@@ -112,7 +112,7 @@ def cmd_udp(args) -> int:
         if peer[1] == 0:
             raise BridgeError("--peer: give the peer's port (0 is not one)")
         if not args.allow_remote:
-            require_loopback(peer, "--peer")
+            require_loopback(peer, "--peer", "--allow-remote")
         scenario, source = load_scenario(args.layout or DEFAULT_PATROL)
         amr = load_amr(args.robot)
         if robot_mode:
@@ -131,7 +131,8 @@ def cmd_udp(args) -> int:
                 check_route(floor, waypoints)
             except ValueError as err:
                 raise UsageError(f"{'--route' if args.route else source}: {err}") from None
-        link = Link(open_socket(listen, allow_remote=args.allow_remote), peer)
+        link = Link(open_socket(listen, allow_remote=args.allow_remote, option="--listen",
+                                permission="--allow-remote"), peer)
     except BridgeError as err:
         raise UsageError(str(err)) from None
     try:

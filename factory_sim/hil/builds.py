@@ -96,9 +96,9 @@ def firmware_command(kind: str, start: str, root: str | Path | None = None) -> l
     """The command that runs firmware `kind` with the tables of start area `start` in the
     loop, its build made first if the cache in `root` has none."""
     if kind not in KINDS:
-        raise ValueError(f"--firmware: {kind!r} is not a firmware build (use host or avr)")
+        raise ValueError(f"firmware: {kind!r} is not a firmware build (use host or avr)")
     if not (SOURCES / "Makefile").is_file():
-        raise FirmwareMissing(f"--firmware {kind}: no firmware sources at {SOURCES} to build "
+        raise FirmwareMissing(f"firmware: the {kind} build: no firmware sources at {SOURCES} to build "
                               "from; reinstall factory-sim")
     folder = build_folder(kind, start, root)
     files = [folder / f for f in build_files(kind, start)]
@@ -115,8 +115,8 @@ def _make(kind: str, start: str, folder: Path) -> None:
         folder.parent.mkdir(parents=True, exist_ok=True)
         work = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
     except OSError as err:
-        raise FirmwareMissing(f"--firmware {kind}: cannot write the build to {folder.parent}: "
-                              f"{err.strerror or err} (--firmware-build DIR, or {BUILD_ENV}, "
+        raise FirmwareMissing(f"firmware: the {kind} build: cannot write the build to {folder.parent}: "
+                              f"{err.strerror or err} (another build folder, or {BUILD_ENV}, "
                               "puts it elsewhere)") from None
     print(f"factory-sim: building the firmware ({kind}, start {start}) into {folder}",
           file=sys.stderr)
@@ -126,7 +126,7 @@ def _make(kind: str, start: str, folder: Path) -> None:
         done = _run_make(command, kind)
         if done.returncode != 0:
             last = (done.stderr.strip().splitlines() or ["make failed"])[-1]
-            raise FirmwareMissing(f"--firmware {kind}: `make -C {SOURCES} "
+            raise FirmwareMissing(f"firmware: the {kind} build: `make -C {SOURCES} "
                                   f"{' '.join(targets)}` failed: {last}")
         with contextlib.suppress(OSError):   # another process put the same build there first
             work.rename(folder)
@@ -138,4 +138,4 @@ def _run_make(command: list[str], kind: str) -> subprocess.CompletedProcess:
     try:
         return subprocess.run(command, capture_output=True, text=True)
     except FileNotFoundError:
-        raise FirmwareMissing(f"--firmware {kind}: `make` is not installed") from None
+        raise FirmwareMissing(f"firmware: the {kind} build: `make` is not installed") from None

@@ -105,9 +105,9 @@ def run_hil_round(command: list[str], round: int = 3, boxes: str | None = None,
 def check_round(floor: Floor, rules: str, start: str) -> None:
     """Refuse rules or a start area there is no round for, before a firmware is built for it."""
     if rules not in RULES:
-        raise RoundError(f"--rules: {rules!r} is not a rule set (use 2019 or 2022)")
+        raise RoundError(f"rules: {rules!r} is not a rule set (use 2019 or 2022)")
     if start not in floor.starts:
-        raise RoundError(f"--start: {start!r} is not a start area of this layout "
+        raise RoundError(f"start: {start!r} is not a start area of this layout "
                          f"(use {' or '.join(floor.starts)})")
 
 

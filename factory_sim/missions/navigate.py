@@ -125,7 +125,7 @@ def trip_ends(scenario: ScenarioConfig, frame: GridFrame, grid: np.ndarray, star
     start = tuple(float(v) for v in (scenario.start if start is None else start))
     goal = scenario.goal if goal is None else goal
     if goal is None:
-        raise NavigationError(f"{source}: the scenario has no goal: give --goal X,Y")
+        raise NavigationError(f"{source}: goal: the scenario has none; give one as X,Y")
     goal = tuple(float(v) for v in goal)
     for name, xy in (("start", start), ("goal", goal)):
         _check_free(frame, grid, xy, name, source)
@@ -136,7 +136,7 @@ def _check_free(frame: GridFrame, grid: np.ndarray, xy, name: str, source: str) 
     cell = frame.to_cell(*xy)
     where = f"{name} ({xy[0]:.2f}, {xy[1]:.2f})"
     if not frame.contains(cell):
-        raise NavigationError(f"{source}: --{name}: {where} is off the floor")
+        raise NavigationError(f"{source}: {name}: {where} is off the floor")
     if grid[cell]:
-        raise NavigationError(f"{source}: --{name}: {where} is inside an obstacle or too close "
+        raise NavigationError(f"{source}: {name}: {where} is inside an obstacle or too close "
                               "to one for the robot")

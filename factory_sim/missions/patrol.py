@@ -156,7 +156,7 @@ def load_lidar(path=None) -> LidarConfig:
 def check_leak(scenario: ScenarioConfig, leak, source: str = "<scenario>") -> tuple[float, float]:
     """The leak as a point on the floor and outside every obstacle, or a NavigationError."""
     if leak is None:
-        raise NavigationError(f"{source}: the scenario has no leak: give one (--leak X,Y)")
+        raise NavigationError(f"{source}: leak: the scenario has none; give one as X,Y")
     (x0, y0), (x1, y1) = scenario.bounds_min, scenario.bounds_max
     x, y = float(leak[0]), float(leak[1])
     if not (x0 < x < x1 and y0 < y < y1):
@@ -443,7 +443,7 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
     """
     names = sorted(STRATEGIES) if search == "all" else [search]
     if scenario.leak is None and leak is None:
-        raise NavigationError(f"{source}: the scenario has no leak: give one")
+        raise NavigationError(f"{source}: leak: the scenario has none; give one as X,Y")
     if not scenario.route:
         raise NavigationError(f"{source}: the scenario has no route (the working route's "
                               "waypoints)")

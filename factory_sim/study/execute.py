@@ -128,7 +128,7 @@ def _check_address(address: str) -> None:
             if not 1 <= port <= 65535:
                 raise ValueError(f"port {port} is not from 1 to 65535")
     except (ValueError, TypeError) as err:
-        raise StudyError(f"--dask: {address!r} is not a scheduler address ({err}); write "
+        raise StudyError(f"dask: {address!r} is not a scheduler address ({err}); write "
                          "tcp://HOST:PORT, or local") from None
 
 
@@ -137,7 +137,7 @@ def _distributed():
     try:
         import distributed
     except ImportError:
-        raise StudyError("--dask needs the dask extra: pip install 'factory-sim[dask]'") from None
+        raise StudyError("dask: needs the dask extra: pip install 'factory-sim[dask]'") from None
     return distributed
 
 
@@ -211,7 +211,7 @@ def _connect(address: str, workers: int):
         if cluster is not None:
             cluster.close()
         if isinstance(err, OSError | TimeoutError | ValueError):
-            raise StudyError(f"--dask: cannot reach the scheduler at {address}: {err}") from None
+            raise StudyError(f"dask: cannot reach the scheduler at {address}: {err}") from None
         raise
     try:
         yield client

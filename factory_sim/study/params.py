@@ -49,7 +49,7 @@ class RoundParams:
             try:
                 check_boxes(self.round, self.boxes, 4)
             except ValueError as err:
-                raise ValueError(f"boxes: {str(err).removeprefix('--boxes: ')}") from None
+                raise ValueError(f"boxes: {str(err).removeprefix('boxes: ')}") from None
 
 
 @PARAMS.register("shift")

@@ -166,7 +166,7 @@ def preflight(kind: str, inputs: dict[str, Any]) -> None:
             try:
                 dataclasses.replace(scenario, route=tuple(map(tuple, p["route"]))).validate()
             except ValueError as err:
-                raise ValueError(f"--route: {err} of {Path(source).name}") from None
+                raise ValueError(f"route: {err} of {Path(source).name}") from None
         load_amr(p["robot"])
 
 

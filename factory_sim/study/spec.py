@@ -489,19 +489,19 @@ class _Values:
             path, line = self._origin(name, params[name]) if name in params else (name, None)
             if name == "route":   # a waypoint: where the route is written
                 path, line = f"routes.{params[name]}", self.route_lines.get(params[name])
-            problem = str(err).removeprefix(f"--{name.replace('_', '-')}: ")
+            problem = str(err).removeprefix(f"{name}: ")
             raise self._error(problem, line, path) from None
         self._preflown.add(identity)
 
     def _culprit(self, err: Exception, inputs: dict[str, Any]) -> str:
         """The parameter a run failed on: the file a `ConfigError` is in, or the option a
-        run's error names first (`--start: ...`); "" when neither says."""
+        run's error names first (`start: ...`); "" when neither says."""
         where = getattr(err, "file", None) or getattr(err, "filename", None)
         for name in FILE_PARAMS:
             spec = inputs.get(name)
             if spec and where and Path(where).resolve() == Path(spec["path"]).resolve():
                 return name
-        option = str(err).partition(": ")[0].removeprefix("--").replace("-", "_")
+        option = str(err).partition(": ")[0]
         return option if option in self.names else ""
 
     def inputs(self, params: dict[str, Any]) -> dict[str, Any]:
