@@ -98,8 +98,8 @@ def firmware_command(kind: str, start: str, root: str | Path | None = None) -> l
     if kind not in KINDS:
         raise ValueError(f"firmware: {kind!r} is not a firmware build (use host or avr)")
     if not (SOURCES / "Makefile").is_file():
-        raise FirmwareMissing(f"firmware: the {kind} build: no firmware sources at {SOURCES} to build "
-                              "from; reinstall factory-sim")
+        raise FirmwareMissing(f"firmware: the {kind} build: no firmware sources at {SOURCES} "
+                              "to build from; reinstall factory-sim")
     folder = build_folder(kind, start, root)
     files = [folder / f for f in build_files(kind, start)]
     if not all(f.is_file() for f in files):
@@ -115,8 +115,8 @@ def _make(kind: str, start: str, folder: Path) -> None:
         folder.parent.mkdir(parents=True, exist_ok=True)
         work = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
     except OSError as err:
-        raise FirmwareMissing(f"firmware: the {kind} build: cannot write the build to {folder.parent}: "
-                              f"{err.strerror or err} (another build folder, or {BUILD_ENV}, "
+        raise FirmwareMissing(f"firmware: the {kind} build: cannot write the build to "
+                              f"{folder.parent}: {err.strerror or err} (another build folder, or {BUILD_ENV}, "
                               "puts it elsewhere)") from None
     print(f"factory-sim: building the firmware ({kind}, start {start}) into {folder}",
           file=sys.stderr)
