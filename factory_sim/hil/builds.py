@@ -116,8 +116,8 @@ def _make(kind: str, start: str, folder: Path) -> None:
         work = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
     except OSError as err:
         raise FirmwareMissing(f"firmware: the {kind} build: cannot write the build to "
-                              f"{folder.parent}: {err.strerror or err} (another build folder, or {BUILD_ENV}, "
-                              "puts it elsewhere)") from None
+                              f"{folder.parent}: {err.strerror or err} (another build folder, "
+                              f"or {BUILD_ENV}, puts it elsewhere)") from None
     print(f"factory-sim: building the firmware ({kind}, start {start}) into {folder}",
           file=sys.stderr)
     command = ["make", "-s", "-C", str(SOURCES), f"BUILD={work}",
