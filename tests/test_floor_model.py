@@ -123,3 +123,41 @@ def test_every_error_of_the_library_is_one_kind():
         assert issubclass(error, fs.FactorySimError) and issubclass(error, ValueError), error
     with pytest.raises(fs.FactorySimError):
         fs.run_round(round=4)
+
+
+def test_an_agv_works_for_any_job_desk(field, kit_agv):
+    """An AGV asks only its `Workplace`: a desk of one's own, handing out one job, is served."""
+    import dataclasses
+
+    from factory_sim.fleet.agv import Agv
+    from factory_sim.fleet.dispatch import Job
+
+    model = FloorModel(field, 1, kit_agv, seed=0)
+    model.halt()                      # its own AGV stands aside: ours works the floor
+    model.run(until=1e-6)
+    source = field.places_of_kind("incoming")[0].name
+    dest = field.places_of_kind("outgoing")[0].name
+    part = model.plant.add_part(PartType.PROCESSED, source)
+    calls = []
+
+    class OneJob:
+        def assign(self, agv):
+            calls.append("assign")
+            return None if "job" in calls else (calls.append("job") or Job(source, dest))
+
+        def book_destination(self, agv, at, part):
+            raise AssertionError("the job named its destination")
+
+        def release(self, place):
+            calls.append(("release", place))
+
+        def stuck(self, agv, stuck):
+            calls.append(("stuck", stuck))
+
+    work = dataclasses.replace(model.agvs[0].work, desk=OneJob())
+    agv = Agv(0, work, model.agvs[0].start_node)
+    model.env.process(agv.process())
+    model.env.run(until=300.0)
+    assert part.place == dest and agv.carrying is None
+    assert ("release", source) in calls and ("release", dest) in calls
+    assert not any(c[0] == "stuck" for c in calls if isinstance(c, tuple))

@@ -3,20 +3,51 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
 
 import simpy
 
+from factory_sim.config.robot import AgvConfig
 from factory_sim.fleet.dispatch import Job
-from factory_sim.plant import Part
-from factory_sim.routing import Route
+from factory_sim.plant import Part, Plant
+from factory_sim.routing import Route, Router
 
 if TYPE_CHECKING:
-    from factory_sim.fleet.model import FloorModel
+    from factory_sim.fleet.traffic import TrafficPolicy
 
 
 #: the step of backing off a dock and turning about
 BACK_OFF = object()
+
+
+class JobDesk(Protocol):
+    """What an AGV asks of the floor's management: its next job, where a part whose type it
+    has read goes, that it has left a place, and that it is stuck (no route at any time)."""
+
+    def assign(self, agv: Agv) -> Job | None: ...
+
+    def book_destination(self, agv: Agv, at: str, part: Part) -> str | None: ...
+
+    def release(self, place: str) -> None: ...
+
+    def stuck(self, agv: Agv, stuck: bool) -> None: ...
+
+
+@dataclass(frozen=True)
+class Workplace:
+    """Everything an AGV works with, and nothing more: the clock, its own robot, the plant it
+    picks from and drops to, the traffic manager that books its routes, the router that plans
+    them, the log its records go to, and the job desk."""
+
+    env: simpy.Environment
+    robot: AgvConfig
+    plant: Plant
+    traffic: TrafficPolicy
+    router: Router
+    log: Callable[[tuple], None]
+    desk: JobDesk
 
 
 class Agv:
@@ -26,9 +57,9 @@ class Agv:
     next route cannot leave in time, or if it has nothing more to do there.
     """
 
-    def __init__(self, ident: int, run: FloorModel, start_node: str):
+    def __init__(self, ident: int, work: Workplace, start_node: str):
         self.id = ident
-        self.run_ = run
+        self.work = work
         self.start_node = start_node
         self.node: str | None = None
         self.carrying: Part | None = None
@@ -49,16 +80,16 @@ class Agv:
     def _work(self):
         """Take a job, do it step by step; with none, leave the dock for where it may stay,
         and wait there for the plant to change."""
-        run = self.run_
-        env = run.env
+        work = self.work
+        env = work.env
         while True:
-            job = run.assign(self)
+            job = work.desk.assign(self)
             if job is None:
                 if self.escape is not None:
                     yield from self._drive(self.escape, self.escape_s)
                     continue   # the plant may have changed on the way: ask again
                 self.idle = True
-                yield run.plant.changed
+                yield work.plant.changed
                 continue
             self.idle = False
             began = env.now
@@ -73,13 +104,13 @@ class Agv:
 
     def _go(self, dest: str):
         """Drive to `dest`: book the route, or take the escape when it cannot leave in time."""
-        run = self.run_
-        traffic, env = run.traffic, run.env
+        work = self.work
+        traffic, env = work.traffic, work.env
         if self.node is not None and self.node in traffic.refuges:
             yield from self._back_off()   # it drove in: back out and turn first
         while True:
             entering = self.node is None
-            route = run.router.route(self.start_node if entering else self.node, dest)
+            route = work.router.route(self.start_node if entering else self.node, dest)
             may_wait = entering or self.node in traffic.refuges
             grant = traffic.request(self.id, route, env.now, entering, may_wait)
             if grant is not None and grant.booked:
@@ -90,16 +121,16 @@ class Agv:
             if grant is not None and grant.start < math.inf:   # ask again when it might
                 yield traffic.changed | env.timeout(grant.start - env.now)   # leave, or sooner
                 continue                                                    # on a change
-            run.blocked.add(self.id)   # no departure at any time yet (a fleet must never be)
+            work.desk.stuck(self, True)   # no departure at any time yet (a fleet never is)
             yield traffic.changed
-            run.blocked.discard(self.id)
+            work.desk.stuck(self, False)
         yield from self._drive(route, grant.start)
         self.escape, self.escape_s = grant.escape, grant.escape_s
 
     def _drive(self, route: Route, start: float):
         """Wait for `start`, then drive `route` (booked); leave the field if it ends there."""
-        run = self.run_
-        env, append, me = run.env, run.log.append, self.id
+        work = self.work
+        env, append, me = work.env, work.log, self.id
         now = env.now
         if start > now:
             append((now, "wait", me, route.nodes[0], start))
@@ -125,10 +156,10 @@ class Agv:
 
     def _back_off(self):
         """Back off the dock and turn about, logging when it begins (the audit reads it)."""
-        run = self.run_
-        run.log.append((run.env.now, "back", self.id, self.node))
-        yield run.env.timeout(run.agv.leave_dock_s)
-        self.distance_m += run.agv.back_off_m
+        work = self.work
+        work.log((work.env.now, "back", self.id, self.node))
+        yield work.env.timeout(work.robot.leave_dock_s)
+        self.distance_m += work.robot.back_off_m
 
     def _steps(self, job: Job):
         """What a job takes, as it unfolds: a node to drive to, the seconds of a manoeuvre, or
@@ -137,26 +168,26 @@ class Agv:
         Each step is taken by `process` before the next is asked for, so what follows a step
         sees the plant as that step left it.
         """
-        run, agv, plant = self.run_, self.run_.agv, self.run_.plant
+        desk, agv, plant = self.work.desk, self.work.robot, self.work.plant
         yield job.source
         part = plant.contents[job.source]
         dest = job.dest
         if dest is None:
             yield agv.rfid_read_s
             plant.read(part, self.id)
-            dest = run.book_destination(self, job.source, part)
+            dest = desk.book_destination(self, job.source, part)
             if dest is None:    # nowhere to take it yet: leave it, its type is now known
                 yield BACK_OFF
-                run.release(job.source)
+                desk.release(job.source)
                 return
         yield agv.magnet_s
         self.carrying = plant.take(job.source, self.id)
         yield BACK_OFF
-        run.release(job.source)
+        desk.release(job.source)
         yield dest
         yield agv.magnet_s
         plant.put(self.carrying, dest, self.id)
         self.carrying = None
         yield BACK_OFF
-        run.release(dest)
+        desk.release(dest)
 

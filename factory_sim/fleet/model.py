@@ -19,7 +19,7 @@ from factory_sim.audit import body_overlaps, part_violations
 from factory_sim.config.layout import DelayConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.errors import FactorySimError
-from factory_sim.fleet.agv import Agv
+from factory_sim.fleet.agv import Agv, Workplace
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES, Job, open_jobs
 from factory_sim.fleet.traffic import TRAFFIC_POLICIES
 from factory_sim.floor import Floor
@@ -122,7 +122,9 @@ class FloorModel:
         self.traffic = policy(self.env, floor, self.router, agv, homes, headway_s)
         self.dispatcher = _dispatcher(dispatch, self.router)
         self.blocked: set[int] = set()   # AGVs whose route cannot be booked at any time yet
-        self.agvs = [Agv(i, self, homes[i]) for i in range(len(specs))]
+        work = Workplace(self.env, agv, self.plant, self.traffic, self.router, self.log.append,
+                         desk=self)
+        self.agvs = [Agv(i, work, homes[i]) for i in range(len(specs))]
         self._processes = [self.env.process(vehicle.process()) for vehicle in self.agvs]
         self.halted_at: float | None = None
 
@@ -209,6 +211,13 @@ class FloorModel:
 
     def release(self, place: str) -> None:
         self.plant.claims.pop(place, None)
+
+    def stuck(self, agv: Agv, stuck: bool) -> None:
+        """An AGV whose route cannot be booked at any time yet, or no longer so."""
+        if stuck:
+            self.blocked.add(agv.id)
+        else:
+            self.blocked.discard(agv.id)
 
     def _book(self, agv: Agv, part: Part, dest: str) -> None:
         self.plant.book(part, dest)
