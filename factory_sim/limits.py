@@ -41,6 +41,11 @@ MAX_DILATION_WORK = 2_000_000_000
 MAX_DILATION_REACH_CELLS = 25
 MAX_OBSTACLES = 1_000
 MAX_POLYGON_POINTS = 100
+#: UWB anchors of one floor: the Pozyx gateway takes 1,000 (§4.1.2); every range of the filter's
+#: multilateration solves over all of them, so more cost time without fixing a position better
+MAX_UWB_ANCHORS = 1_000
+#: anchors a position in the plane needs: three ranges fix it (§4.1.2, Fig. 4.17)
+MIN_UWB_ANCHORS = 3
 MAX_WAYPOINTS = 1_000        # waypoints of a working route, in a file or on the command line
 # Points of a route's densely evaluated spline (every 1 cm): 10 km of route in ~250 MB of arrays.
 MAX_ROUTE_SAMPLES = 1_000_000

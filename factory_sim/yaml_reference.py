@@ -28,6 +28,7 @@ from factory_sim.config.layout import LayoutConfig
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.scenario import ScenarioConfig
+from factory_sim.config.uwb import UwbConfig
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES
 from factory_sim.fleet.traffic import TRAFFIC_POLICIES
 from factory_sim.planning import PLANNERS
@@ -97,6 +98,13 @@ PAGES = (
          "The AMR's scanning range finder: `robots/hokuyo_urg04lx.yaml` (the Hokuyo URG-04LX); "
          "its defaults are that device, so every key may be left out.",
          (("top level", LidarConfig),)),
+    Page("uwb", "UWB ranging files",
+         "The AMR's UWB tag ranging to fixed anchors and the Kalman filter fusing the ranges "
+         "with its odometry: `robots/pozyx_uwb.yaml` (the thesis' Pozyx); its defaults are "
+         "that file, so every key may be left out. The anchors are a scenario's "
+         "`uwb_anchors`. Read by `plan`, `route` and `patrol` (`--uwb`, with `--localization "
+         "uwb` or `ekf`).",
+         (("top level", UwbConfig),)),
     Page("study", "Study files",
          "A what-if study (`studies/*.yaml`, `factory-sim study FILE`): the header below, then "
          "`fixed:` (values every run shares), `grid:` (lists, or `{from: A, to: B, step: S}`, "

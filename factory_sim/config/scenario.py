@@ -17,12 +17,19 @@ from factory_sim.limits import (
     MAX_DILATION_REACH_CELLS,
     MAX_DILATION_WORK,
     MAX_GRID_CELLS,
+    MIN_UWB_ANCHORS,
 )
 
 from .build import bound_problem
 from .layout import COORD, first_duplicate
 
 Point = tuple[float, float]
+
+#: where a scenario without `uwb_anchors` has them: its floor's corners, this far inside
+UWB_CORNER_INSET_M = 0.2
+# The smallest triangle of anchors accepted, in square metres: anchors closer to a line than this
+# fix no position across it (the multilateration's normal matrix is singular).
+MIN_ANCHOR_AREA_M2 = 1e-3
 
 # Shortest side, polygon edge or polygon width accepted: anything thinner is a typo, and the
 # occupancy code treats overlaps below a nanometre as touching.
@@ -138,7 +145,9 @@ class ScenarioConfig:
     For a patrol (`factory_sim.missions.patrol`): `route` is the working route's waypoints,
     `leak` where a gas leak starts at `leak_time_s` on the simulation clock, and `threshold` the
     combined filtered gas reading (0-100) at which the robot leaves its route to search; `fleet`
-    the AGVs that work the same hall meanwhile.
+    the AGVs that work the same hall meanwhile. `uwb_anchors` are where the UWB anchors the AMR
+    ranges to hang (at least three, on the floor, not on one line); none puts four at the
+    floor's corners, 0.2 m in.
     """
 
     name: str
@@ -158,7 +167,20 @@ class ScenarioConfig:
     leak_time_s: float = field(default=20.0, metadata=LEAK_TIME)
     threshold: float = field(default=30.0, metadata=THRESHOLD)
     fleet: FleetConfig | None = None
+    uwb_anchors: tuple[Point, ...] = field(default=(),
+                                           metadata={**COORD, "max_len": "MAX_UWB_ANCHORS"})
     notes: str = ""
+
+    def anchors(self) -> tuple[Point, ...]:
+        """Where the UWB anchors are: `uwb_anchors`, or the floor's four corners inset by
+        `UWB_CORNER_INSET_M` (a quarter of a side on a floor too small for that), as the thesis'
+        four anchors framed its test area (§6.6)."""
+        if self.uwb_anchors:
+            return self.uwb_anchors
+        (x0, y0), (x1, y1) = self.bounds_min, self.bounds_max
+        dx = min(UWB_CORNER_INSET_M, (x1 - x0) / 4)
+        dy = min(UWB_CORNER_INSET_M, (y1 - y0) / 4)
+        return ((x0 + dx, y0 + dy), (x1 - dx, y0 + dy), (x1 - dx, y1 - dy), (x0 + dx, y1 - dy))
 
     def validate(self) -> None:
         (x0, y0), (x1, y1) = self.bounds_min, self.bounds_max
@@ -177,6 +199,8 @@ class ScenarioConfig:
             raise ValueError(f"obstacles: duplicate name {dup!r}")
         if problem := threshold_problem(self.threshold):   # for a scenario made in code
             raise ValueError(f"threshold: {problem}")
+        if self.uwb_anchors:
+            _check_anchors(self.uwb_anchors, self.bounds_min, self.bounds_max)
         points = [("start", self.start), ("goal", self.goal), ("leak", self.leak)]
         points += [(f"route point {i + 1}", p) for i, p in enumerate(self.route)]
         for role, p in points:
@@ -190,6 +214,25 @@ class ScenarioConfig:
                 if ob.contains(p):
                     raise ValueError(
                         f"{role} ({p[0]:.2f}, {p[1]:.2f}) is inside obstacle {ob.name!r}")
+
+
+def _check_anchors(anchors: tuple[Point, ...], lo: Point, hi: Point) -> None:
+    """Anchors that can fix a position on the floor: enough of them, on the floor (its edge
+    included: anchors hang on walls), and not all on one line."""
+    if len(anchors) < MIN_UWB_ANCHORS:
+        raise ValueError(f"uwb_anchors: {len(anchors)} anchors are fewer than MIN_UWB_ANCHORS = "
+                         f"{MIN_UWB_ANCHORS} (a position in the plane needs three ranges)")
+    for i, (x, y) in enumerate(anchors):
+        if not (lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]):
+            raise ValueError(f"uwb_anchors[{i}]: ({x:.2f}, {y:.2f}) is off the floor "
+                             f"[{lo[0]:.2f}, {hi[0]:.2f}] x [{lo[1]:.2f}, {hi[1]:.2f}]")
+    first = anchors[0]
+    far = max(anchors, key=lambda p: math.dist(p, first))
+    area = max(abs(_cross(first, far, p)) / 2 for p in anchors)
+    if area < MIN_ANCHOR_AREA_M2:
+        raise ValueError(f"uwb_anchors: the anchors lie on one line (their largest triangle is "
+                         f"{area:.2g} m^2, under {MIN_ANCHOR_AREA_M2:g} m^2), so they cannot fix "
+                         "a position across it")
 
 
 def _cross(a: Point, b: Point, p: Point) -> float:

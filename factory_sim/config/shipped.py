@@ -11,12 +11,14 @@ from .build import load_config
 from .layout import LayoutConfig
 from .robot import AgvConfig
 from .scenario import ScenarioConfig
+from .uwb import UwbConfig
 from .yamlsafe import ConfigError, load_yaml
 
 DEFAULT_LAYOUT = "robot_at_factory_lite.yaml"
 DEFAULT_AGV = "raf_lite_agv.yaml"
 DEFAULT_SCENARIO = "thesis_planning_1.yaml"
 DEFAULT_AMR = "thesis_amr.yaml"
+DEFAULT_UWB = "pozyx_uwb.yaml"
 
 
 def shipped_path(folder: str, name: str) -> Path:
@@ -117,5 +119,10 @@ def load_amr(path: str | Path | None = None) -> AmrConfig:
     return _load(AmrConfig, Path(amr_file(path)))
 
 
+def load_uwb(path: str | Path | None = None) -> UwbConfig:
+    """A UWB ranging definition and its filter (the thesis' Pozyx by default)."""
+    return _load(UwbConfig, resolve("robots", path, DEFAULT_UWB))
+
+
 __all__ = ["ConfigError", "agv_for_layout", "load_agv", "load_amr", "load_layout",
-           "load_scenario", "shipped_path"]
+           "load_scenario", "load_uwb", "shipped_path"]

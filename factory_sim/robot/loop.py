@@ -2,13 +2,16 @@
 
 Every run of the AMR drives this one loop: the patrol (batch or live in the browser), a trip
 through obstacles it has not seen, a drive along points, and the robot behind the UDP bridge.
-Each period the loop asks its driver for wheel speeds, given the pose the robot believes (the
-truth, as the thesis' SimTwo reported it, or its odometry), moves the body through the period
-and, when the period ends, settles it there (contacts, odometry, gas) and tells its step
-listeners. The LIDAR is a process of its own: it sweeps at its period from the true pose at that
-instant, which lies on the period's motion (the wheel speeds are constant over a period), and
-tells its scan listeners. A sweep due at the instant a period ends comes first: its timeout was
-scheduled earlier, and simpy keeps that order. The leak is an event: the plume is zero until it.
+Each period the loop asks its driver for wheel speeds, given the pose the robot believes (its
+localization estimator's: the truth, as the thesis' SimTwo reported it, its odometry, UWB or
+both fused; `localization.py`), moves the body through the period and, when the period ends,
+settles it there (contacts, odometry, gas), hands the estimator the period's odometry and
+ranges, and tells its step listeners. The LIDAR is a process of its own: it sweeps at its
+period from the true pose at that instant, which lies on the period's motion (the wheel speeds
+are constant over a period), and tells its scan listeners. A sweep due at the instant a period
+ends comes first: its timeout was scheduled earlier, and simpy keeps that order. UWB ranging is
+a process too, one range at a time from the true pose at its instant; the ranges wait for the
+period's end. The leak is an event: the plume is zero until it.
 
 Times are the environment's: the loop starts at the clock's time when it is made; period k
 starts at k periods from there and ends one period after its start, and the LIDAR's sweeps are
@@ -28,6 +31,8 @@ from factory_sim.world.plume import Leak
 from .body import AmrBody, Contact
 from .drive import Pose
 from .lidar import Lidar, Scan
+from .localization import Estimator, make_estimator
+from .uwb import Range, UwbRanger
 
 #: a driver's answer that ends the loop before the next period
 STOP = object()
@@ -42,16 +47,23 @@ class ControlLoop:
     `driver(loop)` is asked at the start of every period for (left, right) wheel speeds in m/s,
     None to stand, or `STOP`. `on_step` listeners are called as `fn(loop)` at the end of every
     period, in the order they were added; `on_scan` listeners as `fn(scan)`. `localization`
-    chooses the pose the robot believes: "truth" or "odometry". `contact` is the body's
+    chooses the pose the robot believes: an estimator's registered name ("truth", "odometry",
+    "uwb", "ekf") or an estimator itself; one that uses ranges needs `ranger`, the UWB tag
+    ranging from the true pose (its line of sight blocked by `segments`). `contact` is the body's
     (`body.Contact`) and may change between periods. The loop ends after `max_steps` periods
     or when the driver says `STOP`; `process` is then the event that has fired.
     """
 
     def __init__(self, env: simpy.Environment, body: AmrBody, *, lidar: Lidar | None = None,
-                 segments=None, localization: str = "truth", contact: Contact = "pass",
+                 segments=None, localization: str | Estimator = "truth",
+                 ranger: UwbRanger | None = None, contact: Contact = "pass",
                  max_steps: int | None = None) -> None:
-        if localization not in ("truth", "odometry"):
-            raise ValueError(f"localization must be 'truth' or 'odometry', got {localization!r}")
+        self.estimator = make_estimator(localization, None if ranger is None else ranger.cfg)
+        if self.estimator.uses_ranges and ranger is None:
+            raise ValueError(f"localization {localization!r} needs UWB ranging (a ranger)")
+        self.estimator.begin(body)
+        self.ranger = ranger if self.estimator.uses_ranges else None
+        self.ranges: list[Range] = []       # measured since the last period's end
         self.env, self.body = env, body
         self.dt = body.dt
         self.origin = env.now
@@ -75,6 +87,8 @@ class ControlLoop:
         """Start the LIDAR's and the loop's processes (the LIDAR first: it sweeps at time 0)."""
         if self.lidar is not None:
             self.env.process(self._sweeps())
+        if self.ranger is not None:
+            self.env.process(self._ranging())
         self.process = self.env.process(self._periods())
         return self.process
 
@@ -96,8 +110,8 @@ class ControlLoop:
 
     @property
     def believed(self) -> Pose:
-        """The pose the robot believes at `t_s`."""
-        return self.body.pose if self.localization == "truth" else self.body.odometry.pose
+        """The pose the robot believes at `t_s`: its estimator's."""
+        return self.estimator.pose
 
     def pose_at(self, t_s: float) -> Pose:
         """The true pose at `t_s` within the period under way, turning the short way."""
@@ -147,6 +161,8 @@ class ControlLoop:
             yield env.timeout(end - env.now)
             self.in_contact = body.settle(self.after, end,
                                           pressed=stopped and self.contact == "stop")
+            ranges, self.ranges = self.ranges, []
+            self.estimator.update(body.odometry.increment, ranges, self._start, end)
             self.steps += 1
             self.time_s = end
             for listener in self.on_step:
@@ -162,18 +178,33 @@ class ControlLoop:
             t += period
             yield env.timeout(t - env.now)
 
+    def _ranging(self):
+        env, ranger = self.env, self.ranger
+        k = 0
+        while self.process is None or not self.process.triggered:
+            t = self.origin + k * ranger.period_s
+            yield env.timeout(t - env.now)
+            if self.process.triggered:
+                return
+            got = ranger.measure(self.pose_at(t)[:2], t, self.segments)
+            if got is not None:
+                self.ranges.append(got)
+            k += 1
+
 
 class PoseTrack:
-    """The true and the odometry poses of `loop`, at its start and at every period's end (the
-    rows of a drive's result)."""
+    """The true, the odometry and the believed poses of `loop`, at its start and at every
+    period's end (the rows of a drive's result)."""
 
     def __init__(self, loop: ControlLoop) -> None:
         self.true, self.odometry = [loop.pose], [loop.body.odometry.pose]
+        self.believed = [loop.believed]
         loop.on_step.append(self._record)
 
     def _record(self, loop: ControlLoop) -> None:
         self.true.append(loop.pose)
         self.odometry.append(loop.body.odometry.pose)
+        self.believed.append(loop.believed)
 
 
 def _stand(_loop: ControlLoop) -> None:

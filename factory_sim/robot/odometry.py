@@ -94,11 +94,17 @@ class Odometry:
         self._wheel_base = cfg.wheel_base_m
         self.pose: Pose = start_pose
         self.distance_m = 0.0
+        self.increment = (0.0, 0.0)   # the last update's travel of each wheel, metres
+
+    @property
+    def wheel_base_m(self) -> float:
+        return self._wheel_base
 
     def update(self, ticks_left: int, ticks_right: int) -> Pose:
         """Advance the estimate by one step's ticks and return it."""
         d_left = ticks_left * self._m_per_tick
         d_right = ticks_right * self._m_per_tick
+        self.increment = (d_left, d_right)
         x, y, theta = self.pose
         ds = 0.5 * (d_left + d_right)
         self.pose = (x + ds * math.cos(theta), y + ds * math.sin(theta),
