@@ -38,6 +38,7 @@ from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.robot import AgvConfig
 from factory_sim.config.scenario import LEAK_TIME, THRESHOLD, ScenarioConfig
 from factory_sim.config.shipped import shipped_path
+from factory_sim.config.uwb import UwbConfig
 
 MEMORY_BUDGET = 2 * 1024**3     # address space of the worker: ~4x what the largest run maps
 TIMEOUT_S = 30.0                # a hang, not a slow run: every run here takes about a second
@@ -131,6 +132,10 @@ FILE_KINDS = {
             ("cli", ["route", "--robot", "{}"])),
     "gas": (GasArrayConfig, shipped_path("robots", "gas_sensors.yaml"), ("gas", None)),
     "lidar": (LidarConfig, shipped_path("robots", "hokuyo_urg04lx.yaml"), ("lidar", None)),
+    "uwb": (UwbConfig, shipped_path("robots", "pozyx_uwb.yaml"),
+            ("cli", ["route", "--localization", "ekf", "--uwb", "{}"])),
+    "real-test": (ScenarioConfig, shipped_path("layouts", "thesis_real_test.yaml"),
+                  ("cli", ["route", "--layout", "{}", "--localization", "ekf"])),
     "plume": (PlumeConfig, None, ("plume", None)),
 }
 

@@ -6,13 +6,14 @@ import json
 import sys
 from pathlib import Path
 
-from factory_sim.config.shipped import amr_file, load_amr, load_scenario
+from factory_sim.config.shipped import amr_file, load_amr, load_scenario, load_uwb
 from factory_sim.limits import MAX_WAYPOINTS
 from factory_sim.missions import planner_bench, working_route
 from factory_sim.missions.explore import plan_unknown
 from factory_sim.missions.navigate import navigate, robot_radius_m
 from factory_sim.missions.patrol import load_lidar
 from factory_sim.planning import PLANNERS
+from factory_sim.robot.localization import ESTIMATORS
 from factory_sim.robot.route import RouteTooLong
 
 from .common import (
@@ -44,6 +45,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--smooth", action="store_true", help="shortcut the path before driving it")
     p.add_argument("--odometry-feedback", action="store_true",
                    help="steer from the encoders' odometry instead of the true pose")
+    add_localization_option(p)
     p.add_argument("--no-drive", action="store_true", help="plan only")
     p.add_argument("--unknown-map", action="store_true",
                    help="drive on the map the LIDAR builds, replanning when the path ahead is "
@@ -56,11 +58,13 @@ def add_parsers(sub) -> None:
                        "follower; reports the cross-track error.")
     r.add_argument("--layout", help="scenario YAML (default: open_floor.yaml)")
     r.add_argument("--robot", help="AMR YAML (default: thesis_amr.yaml)")
-    r.add_argument("--route", help='waypoints "x,y;x,y;..." in metres (default: a loop)')
+    r.add_argument("--route", help='waypoints "x,y;x,y;..." in metres (default: the '
+                   "scenario's route, or a loop)")
     r.add_argument("--start", help="X,Y in metres (default: the scenario's)")
     r.add_argument("--spline", default="catmull_rom", choices=["catmull_rom", "cubic"])
     r.add_argument("--odometry-feedback", action="store_true",
                    help="steer from the encoders' odometry instead of the true pose")
+    add_localization_option(r)
     add_common_options(r, "write a PNG of the route and the drive")
     r.set_defaults(run=cmd_route)
     b = sub.add_parser("bench", help="the thesis' planner comparison (Tables 6.2-6.5)",
@@ -74,6 +78,41 @@ def add_parsers(sub) -> None:
     b.add_argument("--plot", metavar="FILE.png", help="one PNG per scenario: FILE_<scenario>.png")
     add_quiet_option(b)
     b.set_defaults(run=cmd_bench)
+
+
+def add_localization_option(p) -> None:
+    """`--localization NAME`: the pose estimator the robot steers (and maps) by."""
+    p.add_argument("--localization", choices=ESTIMATORS.names(),
+                   help="steer by this pose estimate: truth (default), odometry, uwb (Pozyx "
+                   "multilateration) or ekf (odometry and UWB fused); the scenario's "
+                   "uwb_anchors, or its corners")
+    p.add_argument("--uwb", metavar="FILE.yaml",
+                   help="UWB ranging and filter (default: pozyx_uwb.yaml)")
+
+
+def uwb_of(args):
+    """The UWB file `--uwb` names, read (None: the shipped one, when it is needed)."""
+    return None if args.uwb is None else load_uwb(args.uwb)
+
+
+def localization_of(args) -> str | None:
+    """The estimator `--localization` and `--odometry-feedback` ask for (None: the default)."""
+    if getattr(args, "odometry_feedback", False):
+        if args.localization not in (None, "odometry"):
+            raise UsageError(f"--odometry-feedback: contradicts --localization "
+                             f"{args.localization} (--odometry-feedback is --localization "
+                             "odometry)")
+        return "odometry"
+    return args.localization
+
+
+def localization_text(d: dict) -> str:
+    """A result's localization error for a summary line ("" when it drove on the truth)."""
+    rmse = d.get("localization_rmse")
+    if d.get("localization") in (None, "truth") or rmse is None:
+        return ""
+    return (f"; {d['localization']} localization RMSE {rmse['position_m'] * 100:.1f} cm, "
+            f"{rmse['heading_deg']:.2f} deg")
 
 
 def cmd_plan(args) -> int:
@@ -92,7 +131,7 @@ def cmd_plan(args) -> int:
     result = navigate(scenario, amr, start=start, goal=goal, planner=args.planner,
                       seed=args.seed, options=None if weight is None else
                       {"weight": weight}, smooth=args.smooth, drive=not args.no_drive,
-                      odometry_feedback=args.odometry_feedback, source=source)
+                      localization=localization_of(args), uwb=uwb_of(args), source=source)
     if args.json:
         print(json.dumps(result.to_dict()))
     else:
@@ -103,7 +142,7 @@ def cmd_plan(args) -> int:
         if result.drive is not None:
             print(f"driven: {d['distance_m']:.2f} m (encoders) in {d['executing_time_s']:.1f} s,"
                   f" cross-track error mean {d['cross_track_m']['mean'] * 100:.1f} cm, max "
-                  f"{d['cross_track_m']['max'] * 100:.1f} cm")
+                  f"{d['cross_track_m']['max'] * 100:.1f} cm" + localization_text(d))
     if args.plot:
         from factory_sim.viz.plan_plot import plot_plan
         plot_plan(scenario, result, args.plot)
@@ -124,8 +163,8 @@ def _plan_unknown(args, scenario, source, amr, start, goal) -> int:
                              "as it is made)")
     result = plan_unknown(scenario, amr, load_lidar(), planner=args.planner, seed=args.seed,
                           start=start, goal=goal, options=None if args.weight is None else
-                          {"weight": args.weight}, use_odometry=args.odometry_feedback,
-                          source=source)
+                          {"weight": args.weight}, localization=localization_of(args),
+                          uwb=uwb_of(args), source=source)
     d = {"scenario": scenario.name, "planner": args.planner, "seed": args.seed} | \
         result.to_dict()
     if args.json:
@@ -134,7 +173,7 @@ def _plan_unknown(args, scenario, source, amr, start, goal) -> int:
         print(f"{args.planner} on {Path(source).name}, unknown map: "
               f"{'reached the goal' if d['reached'] else 'did NOT reach the goal'}, "
               f"{d['path_length_m']:.2f} m driven in {d['time_s']:.1f} s, {d['replans']} "
-              f"replans, {d['collisions']} collisions")
+              f"replans, {d['collisions']} collisions" + localization_text(d))
     if args.plot:
         from factory_sim.viz.plan_plot import plot_unknown_map
         plot_unknown_map(scenario, args.planner, result, args.plot)
@@ -162,7 +201,7 @@ def parse_route(text: str) -> tuple[tuple[float, float], ...]:
 def cmd_route(args) -> int:
     output(args.plot, ".png", "--plot")
     scenario, source = load_scenario(args.layout or "open_floor.yaml")
-    waypoints = (working_route.DEFAULT_WAYPOINTS if args.route is None
+    waypoints = (scenario.route or working_route.DEFAULT_WAYPOINTS if args.route is None
                  else parse_route(args.route))
     start = parse_xy(args.start, "--start") if args.start else None
     amr = load_amr(args.robot)
@@ -170,8 +209,8 @@ def cmd_route(args) -> int:
     try:
         result = working_route.drive_route(scenario, amr, waypoints, start=start,
                                            seed=args.seed, method=args.spline,
-                                           odometry_feedback=args.odometry_feedback,
-                                           source=source)
+                                           localization=localization_of(args),
+                                           uwb=uwb_of(args), source=source)
     except RouteTooLong as err:
         raise UsageError(f"--route: {err}") from None
     d = result.to_dict()
@@ -182,6 +221,7 @@ def cmd_route(args) -> int:
         print(f"route {d['route_length_m']:.2f} m ({d['samples']} points), driven in "
               f"{d['time_s']:.1f} s; cross-track error mean {ct['mean'] * 100:.1f} cm, rms "
               f"{ct['rms'] * 100:.1f} cm, max {ct['max'] * 100:.1f} cm"
+              + localization_text(d)
               + ("" if d["clear"] else "; WARNING: the route passes too close to an obstacle"))
     if args.plot:
         from factory_sim.viz.plan_plot import plot_route

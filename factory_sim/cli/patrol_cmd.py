@@ -24,6 +24,7 @@ from .common import (
     parse_xy,
     write_atomic,
 )
+from .nav_cmds import add_localization_option, localization_text, uwb_of
 from .progress import add_quiet_option, progress_bar
 
 DEFAULT_PATROL = "patrol_factory.yaml"
@@ -56,6 +57,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--keep-agvs-working", action="store_true",
                    help="the scenario's AGVs keep working after the alarm (by default they "
                    "stop where they are)")
+    add_localization_option(p)
     p.add_argument("--trace", metavar="FILE.csv",
                    help="write the time series (pose, raw and filtered readings, state)")
     add_common_options(p, "write a PNG of the floor, the gas field, the route and the path")
@@ -92,6 +94,7 @@ def cmd_patrol(args) -> int:
                                threshold=threshold, planner=args.planner, search=name,
                                seed=args.seed, max_time_s=max_time,
                                stop_agvs=False if args.keep_agvs_working else None,
+                               localization=args.localization or "truth", uwb=uwb_of(args),
                                source=source))
     if progress is not None:
         progress(len(runs), len(names))
@@ -136,7 +139,7 @@ def _summary(r, name: str) -> str:
     text += (f"; ends {d['final_distance_to_source_m']:.2f} m from it, driven "
              f"{d['path_length_m']:.1f} m ({d['search_path_length_m']:.1f} m searching), "
              f"{count(d['collisions'], 'collision')}, {count(d['replans'], 'replan')}, "
-             f"{d['speed_over_real_time']:.0f}x real time")
+             f"{d['speed_over_real_time']:.0f}x real time" + localization_text(d))
     fleet = d["fleet"]
     if fleet is not None:
         text += (f"; {count(fleet['agvs'], 'AGV')} delivered {count(fleet['delivered'], 'part')}"

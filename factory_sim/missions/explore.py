@@ -22,11 +22,13 @@ import simpy
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.scenario import ScenarioConfig
+from factory_sim.config.uwb import UwbConfig
 from factory_sim.planning import plan, sample_path
 from factory_sim.planning.smooth import visible
 from factory_sim.robot import PointFollower
 from factory_sim.robot.body import AmrBody
 from factory_sim.robot.lidar import Lidar, ScanMapper
+from factory_sim.robot.localization import localization_for, localization_rmse
 from factory_sim.robot.loop import STOP, ControlLoop, PoseTrack
 from factory_sim.world import GridFrame, scenario_grid, structuring_element
 from factory_sim.world.raycast import segments_of
@@ -56,7 +58,8 @@ class ExploreResult:
     `start_in_contact` says the footprint already overlapped an obstacle at the start (the
     thesis starts sit 0.2 m from the floor's edge, inside the 0.22 m half-diagonal at 45
     degrees); that contact is not a collision, only contacts entered later are. `planning_time_s`
-    is wall time, the one field that varies between identical runs.
+    is wall time, the one field that varies between identical runs. `believed_poses` are the
+    poses the robot drove and mapped by, from `localization`.
     """
 
     start: tuple[float, float]
@@ -76,6 +79,8 @@ class ExploreResult:
     occupied: np.ndarray = field(repr=False)
     start_in_contact: bool = False
     planning_time_s: float = 0.0
+    localization: str = "truth"
+    believed_poses: np.ndarray | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
         """The scalar outcome, JSON-ready."""
@@ -85,7 +90,9 @@ class ExploreResult:
                 "plans": len(self.paths), "collisions": self.collisions,
                 "start_in_contact": self.start_in_contact,
                 "final_error_m": round(self.final_error_m, 4),
-                "planning_time_s": round(self.planning_time_s, 6)}
+                "planning_time_s": round(self.planning_time_s, 6),
+                "localization": self.localization,
+                "localization_rmse": localization_rmse(self.believed_poses, self.true_poses)}
 
 
 class _Route:
@@ -129,13 +136,15 @@ def drive_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConf
                   start=None, goal=None, heading_deg: float | None = None,
                   planner: str = "wastar", rng: np.random.Generator,
                   use_odometry: bool = False, max_time_s: float = 300.0,
-                  planner_options: dict | None = None) -> ExploreResult:
+                  planner_options: dict | None = None, localization: str | None = None,
+                  uwb: UwbConfig | None = None) -> ExploreResult:
     """Drive from `start` to `goal` (the scenario's own by default) with the obstacles unknown.
 
     The controller and the mapper use the true pose, as the thesis' SimTwo runs do, or with
-    `use_odometry` the encoders' estimate. The run stops when the goal is reached, when the
-    robot stands at the nearest reachable point to an unreachable goal, or at `max_time_s`.
-    The result depends only on the inputs and `rng`.
+    `use_odometry` the encoders' estimate, or the estimator `localization` names (its UWB
+    anchors the scenario's, its ranging `uwb`, the shipped Pozyx by default). The run stops when the
+    goal is reached, when the robot stands at the nearest reachable point to an unreachable goal, or
+    at `max_time_s`. The result depends only on the inputs and `rng`.
     """
     start_xy = tuple(float(v) for v in (scenario.start if start is None else start))
     goal = scenario.goal if goal is None else goal
@@ -146,10 +155,13 @@ def drive_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConf
     pose: Pose = (*start_xy, math.radians(heading))
 
     encoder_rng, lidar_rng = rng.spawn(2)
+    if localization is None:
+        localization = "odometry" if use_odometry else "truth"
+    estimator, ranger = localization_for(localization, scenario.anchors(), rng, uwb)
     env = simpy.Environment()
     loop = ControlLoop(env, AmrBody(scenario, amr, pose, encoder_rng),
                        lidar=Lidar(lidar_cfg, lidar_rng), segments=segments_of(scenario),
-                       localization="odometry" if use_odometry else "truth",
+                       localization=estimator, ranger=ranger,
                        max_steps=math.floor(max_time_s / amr.controller.period_s + 1e-9))
     nav = MapNavigator(scenario, amr, loop, planner=planner, planner_options=planner_options)
 
@@ -181,12 +193,15 @@ def drive_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConf
         occupied=nav.occupied,
         start_in_contact=loop.body.start_contact,
         planning_time_s=nav.planning_time_s,
+        localization=localization,
+        believed_poses=np.array(track.believed),
     )
 
 
 def plan_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConfig, *,
                  planner: str = "astar", seed: int = 0, start=None, goal=None,
                  options: dict | None = None, use_odometry: bool = False,
+                 localization: str | None = None, uwb: UwbConfig | None = None,
                  source: str = "<scenario>") -> ExploreResult:
     """The trip `navigate` plans on the known map, driven instead on the map the LIDAR builds
     (the thesis' §6.4 runs; `factory-sim plan --unknown-map`).
@@ -199,7 +214,7 @@ def plan_unknown(scenario: ScenarioConfig, amr: AmrConfig, lidar_cfg: LidarConfi
     opts = planner_options(planner, frame, seed) | (options or {})
     return drive_unknown(scenario, amr, lidar_cfg, start=start, goal=goal, planner=planner,
                          rng=np.random.default_rng(seed), use_odometry=use_odometry,
-                         planner_options=opts)
+                         planner_options=opts, localization=localization, uwb=uwb)
 
 
 class MapNavigator:

@@ -16,10 +16,12 @@ import numpy as np
 
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.scenario import ScenarioConfig
+from factory_sim.config.uwb import UwbConfig
 from factory_sim.errors import FactorySimError
 from factory_sim.planning import PlanResult, plan, sample_path, smooth_path
 from factory_sim.robot import DriveResult, drive_points
 from factory_sim.world import GridFrame, scenario_grid
+from factory_sim.world.raycast import segments_of
 
 ROUTE_SPACING_M = 0.20
 GOAL_REACHED_M = 0.10   # the goal criterion of §6.3
@@ -60,7 +62,8 @@ class NavigationResult:
             d |= {"executing_time_s": round(self.drive.time_s, 3),
                   "distance_m": round(self.drive.distance_odometry_m, 4),
                   "reached": self.drive.reached, "cross_track_m": self.drive.to_dict()[
-                      "cross_track"]}
+                      "cross_track"], "localization": self.drive.localization,
+                  "localization_rmse": self.drive.localization_rmse}
         return d
 
 
@@ -82,12 +85,15 @@ def planner_options(name: str, frame: GridFrame, seed: int, weight: float | None
 def navigate(scenario: ScenarioConfig, amr: AmrConfig, *, start=None, goal=None,
              planner: str = "astar", seed: int = 0, options: dict | None = None,
              smooth: bool = False, drive: bool = True, nearest: bool = True,
-             odometry_feedback: bool = False, source: str = "<scenario>") -> NavigationResult:
+             odometry_feedback: bool = False, localization: str | None = None,
+             uwb: UwbConfig | None = None, source: str = "<scenario>") -> NavigationResult:
     """Plan from `start` to `goal` (the scenario's own by default) and drive the path.
 
     The controller steers from the true pose, as in the thesis' SimTwo runs where the simulator
     reports it, or with `odometry_feedback` from the encoders alone (odometry drift then shows
-    as the robot leaving the path). Distance travelled is always the encoders' (§6.3).
+    as the robot leaving the path), or from the estimator `localization` names (its UWB
+    anchors the scenario's, its ranging `uwb`, the shipped Pozyx by default). Distance travelled is
+    always the encoders' (§6.3).
     """
     frame, _raw, grid = scenario_grid(scenario, robot_radius_m(amr))
     start, goal = trip_ends(scenario, frame, grid, start, goal, source)
@@ -108,7 +114,9 @@ def navigate(scenario: ScenarioConfig, amr: AmrConfig, *, start=None, goal=None,
         route = sample_path(np.array(points), ROUTE_SPACING_M)
         heading = math.radians(scenario.start_heading_deg)
         driven = drive_points(amr, (start[0], start[1], heading), route[1:],
-                              rng=np.random.default_rng(seed), use_odometry=odometry_feedback)
+                              rng=np.random.default_rng(seed), use_odometry=odometry_feedback,
+                              localization=localization, anchors=scenario.anchors(),
+                              segments=segments_of(scenario), uwb=uwb)
     length = float(np.sum(np.hypot(*np.diff(np.array(points), axis=0).T))) if points else 0.0
     near = frame.to_world(*result.nearest) if result.nearest is not None else None
     return NavigationResult(

@@ -33,9 +33,11 @@ from factory_sim.config.gas import GasArrayConfig, PlumeConfig
 from factory_sim.config.lidar import LidarConfig
 from factory_sim.config.scenario import ScenarioConfig, threshold_problem
 from factory_sim.config.shipped import shipped_path
+from factory_sim.config.uwb import UwbConfig
 from factory_sim.robot import PointFollower, spline_route
 from factory_sim.robot.body import AmrBody
 from factory_sim.robot.lidar import Lidar, Scan
+from factory_sim.robot.localization import localization_for
 from factory_sim.robot.loop import STOP, ControlLoop
 from factory_sim.search import DEFAULT_STRATEGY, STRATEGIES, make_strategy
 from factory_sim.search.harness import is_success
@@ -95,6 +97,8 @@ class PatrolResult:
     map_grid: np.ndarray = field(repr=False)
     map_frame: object = field(repr=False)
     fleet: FleetOutcome | None = field(default=None, repr=False)
+    localization: str = "truth"
+    localization_rmse: dict[str, float] | None = None
 
     @property
     def source_error_m(self) -> float | None:
@@ -131,7 +135,8 @@ class PatrolResult:
                 "replans": self.replans, "sim_time_s": r(self.sim_time_s),
                 "wall_time_s": r(self.wall_time_s, 3),
                 "speed_over_real_time": r(self.sim_time_s / max(self.wall_time_s, 1e-9), 1),
-                "fleet": None if self.fleet is None else self.fleet.to_dict()}
+                "fleet": None if self.fleet is None else self.fleet.to_dict(),
+                "localization": self.localization, "localization_rmse": self.localization_rmse}
 
     def trace_csv(self) -> str:
         """The time series as CSV text."""
@@ -179,7 +184,10 @@ class PatrolModel:
     Randomness comes from `seed` or a caller's `rng`, never both; `env` is a caller's clock
     (the fleet and anything else on it run with the patrol). The model ends once the search is
     over (`end_when_done`) or after `max_time_s` (None: never). `keep_trace` keeps every row of
-    the time series, else only the rows the search's settling needs.
+    the time series, else only the rows the search's settling needs. `localization` is the
+    estimator the robot drives, maps and searches by (`robot.localization`; a name or an
+    estimator), with the scenario's UWB anchors and `uwb` (the shipped Pozyx by default);
+    collisions and the gas stay the true pose's.
 
     `step()` advances one 40 ms period, `run(until=...)` to a time or to the end, `result()`
     reads it. `on_alarm(model)`, `on_scan(model, scan)` and `on_declare(model)` are called when
@@ -196,6 +204,7 @@ class PatrolModel:
                  plume: PlumeConfig | None = None, gas: GasArrayConfig | None = None,
                  lidar: LidarConfig | None = None, stop_agvs: bool | None = None,
                  end_when_done: bool = True, keep_trace: bool = True,
+                 localization="truth", uwb: UwbConfig | None = None,
                  on_alarm: Callable[[PatrolModel], object] | None = None,
                  on_scan: Callable[[PatrolModel, Scan], object] | None = None,
                  on_declare: Callable[[PatrolModel], object] | None = None,
@@ -218,6 +227,8 @@ class PatrolModel:
         generator = rng if rng is not None else np.random.default_rng(0 if seed is None
                                                                          else seed)
         encoder_rng, lidar_rng, gas_rng, self._strategy_rng, fleet_rng = generator.spawn(5)
+        estimator, ranger = localization_for(localization, scenario.anchors(), generator, uwb)
+        self.localization = localization
         self.env = env or simpy.Environment()
         start = (float(scenario.start[0]), float(scenario.start[1]))
         pose = (*start, math.radians(scenario.start_heading_deg))
@@ -226,7 +237,7 @@ class PatrolModel:
         self.dt_s = amr.controller.period_s
         self.loop = ControlLoop(
             self.env, self.body, lidar=Lidar(lidar or load_lidar(), lidar_rng),
-            segments=segments_of(scenario),
+            segments=segments_of(scenario), localization=estimator, ranger=ranger,
             max_steps=None if max_time_s is None else math.floor(max_time_s / self.dt_s + 1e-9))
         self.nav = MapNavigator(scenario, amr, self.loop, planner=planner, margin_m=CLEARANCE_M)
         self.loop.on_step.append(self._sense)
@@ -250,6 +261,8 @@ class PatrolModel:
         n = len(self.sensors.names)
         self.rows = [] if keep_trace else deque(maxlen=settle_steps(settle_s, self.dt_s))
         self.rows.append([self.loop.t_s, *pose, *([0.0] * (2 * n)), STATES.index(self.state)])
+        self._believed_sq = [0.0, 0.0, 0]   # squared position and heading errors, poses
+        self._track_belief(pose, self.loop.believed)
         self.reading = 0.0
         self.detection_time_s: float | None = None
         self.detection_xy: tuple[float, float] | None = None
@@ -378,6 +391,7 @@ class PatrolModel:
         body = self.body
         self.reading = self.sensors.combined(body.filtered)
         self.rows.append([loop.t_s, *pose, *body.raw, *body.filtered, STATES.index(self.state)])
+        self._track_belief(pose, loop.believed)
         if self.reading < self.threshold:
             return
         if self.detection_time_s is None:
@@ -394,6 +408,20 @@ class PatrolModel:
             self.seeker.begin(loop.believed, self.reading, loop.t_s)
             self.declared_time_s = None
             self._follow_search()
+
+    def _track_belief(self, true, believed) -> None:
+        """Add one pose's squared localization errors to the run's sums."""
+        sums = self._believed_sq
+        sums[0] += (believed[0] - true[0]) ** 2 + (believed[1] - true[1]) ** 2
+        sums[1] += math.remainder(believed[2] - true[2], math.tau) ** 2
+        sums[2] += 1
+
+    @property
+    def localization_rmse(self) -> dict[str, float]:
+        """The believed poses' RMS error against the true ones, start and every period's end."""
+        position, heading, n = self._believed_sq
+        return {"position_m": round(math.sqrt(position / n), 4),
+                "heading_deg": round(math.degrees(math.sqrt(heading / n)), 3)}
 
     # -- the outcome ---------------------------------------------------------------------------
     def result(self) -> PatrolResult:
@@ -421,7 +449,9 @@ class PatrolModel:
             wall_time_s=self._wall_s, sensor_names=self.sensors.names, trace=trace,
             route=self.route, targets=tuple(self.targets), leak=self.leak,
             map_grid=self.nav.grid, map_frame=self.nav.frame,
-            fleet=None if self.fleet is None else self.fleet.outcome())
+            fleet=None if self.fleet is None else self.fleet.outcome(),
+            localization=_name_of(self.localization),
+            localization_rmse=self.localization_rmse)
 
 
 def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
@@ -430,7 +460,8 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
                max_time_s: float = 600.0, settle_s: float = SETTLE_S,
                plume: PlumeConfig | None = None,
                gas: GasArrayConfig | None = None, lidar: LidarConfig | None = None,
-               stop_agvs: bool | None = None,
+               stop_agvs: bool | None = None, localization: str = "truth",
+               uwb: UwbConfig | None = None,
                source: str = "<scenario>") -> PatrolResult | list[PatrolResult]:
     """Patrol `scenario`'s route until a leak is found or `max_time_s` passes (`PatrolModel`).
 
@@ -439,7 +470,8 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
     reading on arrival. `search="all"` runs every registered strategy on the same scenario and
     seed and returns their results in a list. A scenario with a `fleet` runs its AGVs on the
     same clock; `stop_agvs` (default: the scenario's `stop_on_alarm`) stops them where they are
-    when the alarm is raised.
+    when the alarm is raised. `localization` names the estimator the robot drives by, `uwb`
+    its ranging (the shipped Pozyx by default).
     """
     names = sorted(STRATEGIES) if search == "all" else [search]
     if scenario.leak is None and leak is None:
@@ -452,7 +484,8 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
         model = PatrolModel(scenario, amr, leak=leak, leak_time_s=leak_time_s,
                             threshold=threshold, planner=planner, search=name, seed=seed,
                             max_time_s=max_time_s, settle_s=settle_s, plume=plume, gas=gas,
-                            lidar=lidar, stop_agvs=stop_agvs, source=source)
+                            lidar=lidar, stop_agvs=stop_agvs, localization=localization,
+                            uwb=uwb, source=source)
         model.run()
         results.append(model.result())
     return results if search == "all" else results[0]

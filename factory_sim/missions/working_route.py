@@ -14,9 +14,11 @@ import numpy as np
 
 from factory_sim.config.amr import AmrConfig
 from factory_sim.config.scenario import ScenarioConfig
+from factory_sim.config.uwb import UwbConfig
 from factory_sim.missions.navigate import NavigationError, robot_radius_m
 from factory_sim.robot import DriveResult, drive_points, spline_route
 from factory_sim.world import GridFrame, scenario_grid
+from factory_sim.world.raycast import segments_of
 
 #: a loop like the user's route of Fig. 6.2, on the default open floor
 DEFAULT_WAYPOINTS = ((4.0, 1.0), (5.0, 2.5), (4.0, 4.0), (2.0, 4.0), (1.0, 2.5), (1.2, 1.2))
@@ -44,8 +46,11 @@ class RouteResult:
 
 def drive_route(scenario: ScenarioConfig, amr: AmrConfig, waypoints=DEFAULT_WAYPOINTS, *,
                 start=None, seed: int = 0, method: str = "catmull_rom",
-                odometry_feedback: bool = False, source: str = "<scenario>") -> RouteResult:
-    """Build the spline from the start through `waypoints` and drive it."""
+                odometry_feedback: bool = False, localization: str | None = None,
+                uwb: UwbConfig | None = None, source: str = "<scenario>") -> RouteResult:
+    """Build the spline from the start through `waypoints` and drive it, steering by
+    `localization` (an estimator's name; by default the truth, or with `odometry_feedback` the
+    odometry), its UWB anchors the scenario's and its ranging `uwb` (the shipped Pozyx)."""
     frame, _raw, grid = scenario_grid(scenario, robot_radius_m(amr))
     start = tuple(scenario.start if start is None else start)
     for name, xy in [("start", start)] + [(f"waypoint {i + 1}", p)
@@ -63,7 +68,9 @@ def drive_route(scenario: ScenarioConfig, amr: AmrConfig, waypoints=DEFAULT_WAYP
     clear = bool(inside.all() and not grid[rows[inside], cols[inside]].any())
     heading = math.radians(scenario.start_heading_deg)
     drive = drive_points(amr, (start[0], start[1], heading), route[1:],
-                         rng=np.random.default_rng(seed), use_odometry=odometry_feedback)
+                         rng=np.random.default_rng(seed), use_odometry=odometry_feedback,
+                         localization=localization, anchors=scenario.anchors(),
+                         segments=segments_of(scenario), uwb=uwb)
     length = float(np.sum(np.hypot(*np.diff(route, axis=0).T)))
     return RouteResult(scenario.name, tuple(tuple(p) for p in waypoints), route, length, clear,
                        drive, frame, grid)
