@@ -28,6 +28,13 @@ ekf:
   # A range whose squared innovation exceeds 9 variances (3 sigma; chi-square with one degree
   # of freedom, 99.7 %) is refused as an outlier, as a late NLOS range mostly is [chosen].
   gate_chi2: 9.0
+  # An anchor behind a machine is late by about the gate's width on every range, so the gate
+  # alone lets half of them through: each anchor's innovations (in standard deviations) are
+  # averaged, the newest weighing 0.2 (about the last five ranges, a third of a second at
+  # 15 Hz an anchor), and while the mean exceeds 1.5 the anchor's ranges are refused. A line of
+  # sight averages 0 +- 0.33, so it is almost never refused; a 0.3 m bias averages ~3 [chosen].
+  nlos_innovation_limit: 1.5
+  nlos_innovation_weight: 0.2
   # The robot starts where it is told it is (the route's start) [chosen].
   initial_sigma_m: 0.05
   initial_sigma_deg: 5.0

@@ -133,7 +133,7 @@ def test_multilateration_refuses_anchors_on_a_line():
 
 def test_the_gate_refuses_a_planted_1_m_outlier_and_no_gate_takes_it(amr):
     for gate in (9.0, None):
-        uwb = UwbConfig(ekf=EkfConfig(gate_chi2=gate))
+        uwb = UwbConfig(ekf=EkfConfig(gate_chi2=gate, nlos_innovation_limit=None))
         env, loop, ekf = _ekf_loop(amr, 1, uwb=uwb, steps=100)
         env.run(loop.start())
         x, P, rejected = ekf.x.copy(), ekf.P.copy(), ekf.rejected
@@ -177,6 +177,27 @@ def test_a_range_through_an_obstacle_is_late_by_the_nlos_bias():
         e = np.array(errors[nlos])
         assert e.mean() == pytest.approx(bias, abs=4 * sigma / math.sqrt(len(e)))
         assert e.std() == pytest.approx(sigma, rel=0.1)
+
+
+def test_an_anchor_behind_a_machine_is_found_out_and_its_ranges_refused(amr):
+    """Standing with one anchor's line of sight blocked, its ranges run long by about the gate's
+    width: the gate alone lets many through, the anchor's innovation mean refuses them, and the
+    estimate stays closer to the truth than with either test off."""
+    scenario = _blocked_floor()
+    errors = {}
+    for label, gate, limit in (("both", 9.0, 1.5), ("gate", 9.0, None), ("none", None, None)):
+        uwb = UwbConfig(ekf=EkfConfig(gate_chi2=gate, nlos_innovation_limit=limit))
+        errs = []
+        for seed in range(6):
+            env, loop, ekf = _ekf_loop(amr, seed, uwb=uwb, steps=250, start=(4.0, 1.0, 0.0),
+                                       segments=segments_of(scenario))
+            env.run(loop.start())
+            errs.append(np.linalg.norm(_pose_error(loop)[:2]))
+            if label == "both":
+                assert ekf.innovation_mean[2] > 1.5 > max(ekf.innovation_mean[i] for i in (0, 1, 3))
+        errors[label] = np.mean(errs)
+    assert errors["both"] < 0.5 * errors["gate"] and errors["gate"] < errors["none"]
+    assert errors["both"] < 0.03
 
 
 def test_ranges_arrive_round_robin_at_the_shared_rate_as_events_on_the_clock(amr):

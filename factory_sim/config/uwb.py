@@ -23,8 +23,11 @@ class EkfConfig:
     squared times the distance rolled (random slip) plus `wheel_scale_std` squared times its
     square (a diameter the nominal geometry gets wrong). A range whose squared innovation over
     its variance (its Mahalanobis distance, chi-square with one degree of freedom) exceeds
-    `gate_chi2` is refused as an outlier; no `gate_chi2` takes every range. The start pose is
-    known to within `initial_sigma_m` and `initial_sigma_deg`.
+    `gate_chi2` is refused as an outlier; no `gate_chi2` takes every range. A blocked anchor's
+    ranges run long by less than the gate catches, but all of them: each anchor's innovations
+    over their standard deviation are averaged with weight `nlos_innovation_weight` for the
+    newest, and while that mean exceeds `nlos_innovation_limit` the anchor's ranges are refused
+    (None: never). The start pose is known to within `initial_sigma_m` and `initial_sigma_deg`.
     """
 
     wheel_noise_m_per_sqrt_m: float = field(default=0.002, metadata=_SIGMA)
@@ -32,6 +35,10 @@ class EkfConfig:
     range_sigma_m: float | None = field(default=None, metadata={"gt": 0.0, "max": 10.0,
                                                                 "unit": "m"})
     gate_chi2: float | None = field(default=9.0, metadata={"gt": 0.0, "max": 1e6, "unit": ""})
+    nlos_innovation_limit: float | None = field(default=1.5, metadata={"gt": 0.0, "max": 1e3,
+                                                                       "unit": "sigma"})
+    nlos_innovation_weight: float = field(default=0.2, metadata={"gt": 0.0, "max": 1.0,
+                                                                 "unit": ""})
     initial_sigma_m: float = field(default=0.05, metadata={"gt": 0.0, "max": 100.0, "unit": "m"})
     initial_sigma_deg: float = field(default=5.0, metadata={"gt": 0.0, "max": 180.0,
                                                             "unit": "deg"})

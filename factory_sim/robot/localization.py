@@ -156,36 +156,59 @@ class Multilateration:
             self._latest[r.anchor] = r
         if ranges and len(self._latest) >= 3:
             latest = list(self._latest.values())
-            xy = multilaterate(np.array([r.anchor_xy for r in latest]),
-                               np.array([r.range_m for r in latest]))
+            xy = multilaterate([r.anchor_xy for r in latest], [r.range_m for r in latest])
             if xy is not None:
                 self._xy = xy
         return Estimate(self.pose)
 
 
-def multilaterate(anchors: np.ndarray, ranges: np.ndarray) -> tuple[float, float] | None:
-    """The position whose distances to `anchors` (N, 2) best fit `ranges` (N,) in least
-    squares, or None when the anchors lie on a line.
+def multilaterate(anchors, ranges) -> tuple[float, float] | None:
+    """The position whose distances to `anchors` ((N, 2) metres) best fit `ranges` (N) in
+    least squares, or None when the anchors lie on a line.
 
     Subtracting the first anchor's circle from the others' gives a linear system (exact for
     exact ranges); Gauss-Newton on the ranges themselves then weights every anchor alike, as
-    the linear form does not.
+    the linear form does not. Two unknowns: the normal equations are written out on floats.
     """
-    a0, r0 = anchors[0], ranges[0]
-    A = 2.0 * (anchors[1:] - a0)
-    b = r0 ** 2 - ranges[1:] ** 2 + (anchors[1:] ** 2).sum(axis=1) - (a0 ** 2).sum()
-    xy, _res, rank, _sv = np.linalg.lstsq(A, b, rcond=None)
-    if rank < 2:
+    pts = np.asarray(anchors, dtype=float).reshape(-1, 2).tolist()
+    rs = np.asarray(ranges, dtype=float).ravel().tolist()
+    (x0, y0), r0 = pts[0], rs[0]
+    rows = [(2.0 * (x - x0), 2.0 * (y - y0),
+             r0 * r0 - r * r + x * x + y * y - x0 * x0 - y0 * y0)
+            for (x, y), r in zip(pts[1:], rs[1:], strict=True)]
+    xy = _normal_solve(rows)
+    if xy is None:
         return None
     for _ in range(GAUSS_NEWTON_STEPS):
-        diff = xy - anchors
-        dist = np.hypot(diff[:, 0], diff[:, 1])
-        if dist.min() < 1e-9:
+        rows = []
+        for (ax, ay), r in zip(pts, rs, strict=True):
+            dx, dy = xy[0] - ax, xy[1] - ay
+            dist = math.hypot(dx, dy)
+            if dist < 1e-9:
+                return xy
+            rows.append((dx / dist, dy / dist, r - dist))
+        step = _normal_solve(rows)
+        if step is None:
             break
-        J = diff / dist[:, None]
-        step, *_ = np.linalg.lstsq(J, ranges - dist, rcond=None)
-        xy = xy + step
-    return float(xy[0]), float(xy[1])
+        xy = (xy[0] + step[0], xy[1] + step[1])
+    return xy
+
+
+def _normal_solve(rows) -> tuple[float, float] | None:
+    """The least-squares (u, v) of the equations a u + b v = c given as rows (a, b, c), from
+    the normal equations (well conditioned for anchors that span the floor); None when they
+    are singular."""
+    saa = sab = sbb = sac = sbc = 0.0
+    for a, b, c in rows:
+        saa += a * a
+        sab += a * b
+        sbb += b * b
+        sac += a * c
+        sbc += b * c
+    det = saa * sbb - sab * sab
+    if det <= 1e-12 * max(saa * sbb, 1e-300):
+        return None
+    return ((sbb * sac - sab * sbc) / det, (saa * sbc - sab * sac) / det)
 
 
 @ESTIMATORS.register("ekf")
@@ -194,19 +217,29 @@ class RangeEkf:
 
     A period's ranges were measured at their own instants: the increment is split at them (the
     wheel speeds are constant over a period, so the motion is spread evenly in time) and each
-    range updates the state predicted to its instant. `accepted` and `rejected` count the
-    ranges the gate let through and refused.
+    range updates the state predicted to its instant. Two tests keep late (NLOS) ranges out: the
+    gate refuses a range whose innovation is improbable on its own, and each anchor's recent
+    normalised innovations are averaged (an exponential mean), so an anchor whose ranges run
+    long by less than the gate, as one behind a machine does, is refused until they no longer
+    do. `accepted` and `rejected` count the ranges taken and refused.
+
+    The algebra is written out on floats: a 3 x 3 matrix is too small for numpy to pay, and the
+    filter must cost well under the 40 ms loop's share of a patrol's wall time.
     """
 
     uses_ranges = True
 
     def __init__(self, uwb: UwbConfig | None = None) -> None:
-        self.cfg = (uwb or UwbConfig()).ekf
-        sigma = max((uwb or UwbConfig()).filter_sigma_m, MIN_FILTER_SIGMA_M)
+        uwb = uwb or UwbConfig()
+        self.cfg = uwb.ekf
+        sigma = max(uwb.filter_sigma_m, MIN_FILTER_SIGMA_M)
         self._r = sigma * sigma
         self._gate = math.inf if self.cfg.gate_chi2 is None else self.cfg.gate_chi2
-        self.x = np.zeros(3)
-        self.P = np.zeros((3, 3))
+        self._bias_limit = (math.inf if self.cfg.nlos_innovation_limit is None
+                            else self.cfg.nlos_innovation_limit)
+        self._s = [0.0, 0.0, 0.0]
+        self._p = [[0.0] * 3 for _ in range(3)]
+        self.innovation_mean: dict[int, float] = {}
         self.accepted = self.rejected = 0
         self._wheel_base = 1.0
 
@@ -217,8 +250,24 @@ class RangeEkf:
         self.P = np.diag([s * s, s * s, h * h])
 
     @property
+    def x(self) -> np.ndarray:
+        return np.array(self._s)
+
+    @x.setter
+    def x(self, value) -> None:
+        self._s = [float(v) for v in value]
+
+    @property
+    def P(self) -> np.ndarray:
+        return np.array(self._p)
+
+    @P.setter
+    def P(self, value) -> None:
+        self._p = [[float(v) for v in row] for row in np.asarray(value)]
+
+    @property
     def pose(self) -> Pose:
-        return (float(self.x[0]), float(self.x[1]), float(self.x[2]))
+        return (self._s[0], self._s[1], self._s[2])
 
     @property
     def covariance(self) -> np.ndarray:
@@ -236,43 +285,56 @@ class RangeEkf:
         return Estimate(self.pose, self.P)
 
     def _predict(self, increment, share: float) -> None:
-        """Move the state by `share` of the period's wheel travel, growing the covariance by the
-        wheels' noise mapped through the motion."""
+        """Move the state by `share` of the period's wheel travel; the covariance becomes
+        F P F^T + G W G^T, F the motion's Jacobian and W the wheels' travel variances."""
         if share <= 0.0:
             return
         dl, dr = share * increment[0], share * increment[1]
         if dl == 0.0 and dr == 0.0:
             return
-        cfg, b = self.cfg, self._wheel_base
-        ds, dth = 0.5 * (dl + dr), (dr - dl) / b
-        x, y, th = self.x
+        cfg, base = self.cfg, self._wheel_base
+        ds = 0.5 * (dl + dr)
+        x, y, th = self._s
         c, s = math.cos(th), math.sin(th)
-        self.x = np.array([x + ds * c, y + ds * s, wrap_angle(th + dth)])
-        F = np.array([[1.0, 0.0, -ds * s], [0.0, 1.0, ds * c], [0.0, 0.0, 1.0]])
-        G = np.array([[0.5 * c, 0.5 * c], [0.5 * s, 0.5 * s], [-1.0 / b, 1.0 / b]])
+        self._s = [x + ds * c, y + ds * s, wrap_angle(th + (dr - dl) / base)]
+        a, b = -ds * s, ds * c     # F = [[1, 0, a], [0, 1, b], [0, 0, 1]]
+        p = self._p
+        p00, p01, p02, p11, p12, p22 = p[0][0], p[0][1], p[0][2], p[1][1], p[1][2], p[2][2]
         k2, q2 = cfg.wheel_noise_m_per_sqrt_m ** 2, cfg.wheel_scale_std ** 2
-        wheel_var = np.array([k2 * abs(dl) + q2 * dl * dl, k2 * abs(dr) + q2 * dr * dr])
-        self.P = F @ self.P @ F.T + (G * wheel_var) @ G.T
+        vl, vr = k2 * abs(dl) + q2 * dl * dl, k2 * abs(dr) + q2 * dr * dr
+        u, w = vl + vr, (vr - vl) / base
+        n00 = p00 + 2 * a * p02 + a * a * p22 + 0.25 * c * c * u
+        n01 = p01 + a * p12 + b * p02 + a * b * p22 + 0.25 * c * s * u
+        n02 = p02 + a * p22 + 0.5 * c * w
+        n11 = p11 + 2 * b * p12 + b * b * p22 + 0.25 * s * s * u
+        n12 = p12 + b * p22 + 0.5 * s * w
+        n22 = p22 + u / (base * base)
+        self._p = [[n00, n01, n02], [n01, n11, n12], [n02, n12, n22]]
 
     def _correct(self, r: Range) -> None:
-        """One range: the innovation against the predicted distance, gated, then the update."""
-        dx, dy = self.x[0] - r.anchor_xy[0], self.x[1] - r.anchor_xy[1]
+        """One range: the innovation against the predicted distance, its anchor's running
+        mean, the two tests, then the update P - (P H^T)(P H^T)^T / S."""
+        x, y, th = self._s
+        dx, dy = x - r.anchor_xy[0], y - r.anchor_xy[1]
         predicted = math.hypot(dx, dy)
         if predicted < 1e-9:
             return   # on the anchor: the range says nothing about the direction
-        H = np.array([dx / predicted, dy / predicted, 0.0])
-        PH = self.P @ H
-        S = float(H @ PH) + self._r
+        hx, hy = dx / predicted, dy / predicted
+        p = self._p
+        ph = (p[0][0] * hx + p[0][1] * hy, p[0][1] * hx + p[1][1] * hy,
+              p[0][2] * hx + p[1][2] * hy)
+        S = hx * ph[0] + hy * ph[1] + self._r
         nu = r.range_m - predicted
-        if nu * nu / S > self._gate:
+        weight = self.cfg.nlos_innovation_weight
+        mean = (1 - weight) * self.innovation_mean.get(r.anchor, 0.0) + weight * nu / math.sqrt(S)
+        self.innovation_mean[r.anchor] = mean
+        if nu * nu / S > self._gate or mean > self._bias_limit:
             self.rejected += 1
             return
         self.accepted += 1
-        K = PH / S
-        self.x = self.x + K * nu
-        self.x[2] = wrap_angle(self.x[2])
-        P = self.P - np.outer(K, PH)
-        self.P = 0.5 * (P + P.T)
+        k = nu / S
+        self._s = [x + ph[0] * k, y + ph[1] * k, wrap_angle(th + ph[2] * k)]
+        self._p = [[p[i][j] - ph[i] * ph[j] / S for j in range(3)] for i in range(3)]
 
 
 def pose_errors(estimated: np.ndarray, true: np.ndarray) -> tuple[float, float]:

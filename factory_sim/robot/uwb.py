@@ -59,7 +59,7 @@ class UwbRanger:
         dist = math.hypot(dx, dy)
         if dist <= _ANCHOR_CLEARANCE_M:
             return True
-        hit = cast(segments, xy, [math.atan2(dy, dx)], dist - _ANCHOR_CLEARANCE_M, fast=False)
+        hit = cast(segments, xy, [math.atan2(dy, dx)], dist - _ANCHOR_CLEARANCE_M)
         return not math.isfinite(hit[0])
 
     def measure(self, xy, t_s: float, segments=None) -> Range | None:
