@@ -296,3 +296,15 @@ def test_truth_and_odometry_are_the_bodys_own_poses(amr):
         assert np.array_equal(old.true_poses, new.true_poses)
         own = new.true_poses if name == "truth" else new.odometry_poses
         assert np.array_equal(new.believed_poses, own)
+
+
+def test_a_believed_pose_off_the_floor_is_planned_from_the_floors_edge():
+    """A noisy fix can put the robot's belief outside the floor; its plan starts at the nearest
+    cell on the grid, and the path ahead can be checked (it once indexed past the grid)."""
+    from factory_sim.missions.explore import _plan_route
+    from factory_sim.world import scenario_grid
+    scenario, _ = load_scenario("open_floor.yaml")
+    frame, _raw, grid = scenario_grid(scenario, 0.22)
+    route = _plan_route("astar", frame, grid, (-0.4, 3.0), (6.0, 3.0), {})
+    assert route.found and all(frame.contains(tuple(c)) for c in route.cells)
+    assert isinstance(route.blocked_ahead(grid, 0), bool)

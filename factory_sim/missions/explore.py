@@ -309,14 +309,15 @@ def _plan_route(planner: str, frame: GridFrame, grid: np.ndarray, here, goal_xy,
     from the nearest free cell, which the first route segment leads it back to. A goal cell that
     is blocked on the map is replaced the same way, and the plan then does not count as found.
     """
-    start = _nearest_free(grid, frame.to_cell(*here))
+    here_cell = _clamp(grid, frame.to_cell(*here))   # a believed pose may lie off the floor
+    start = _nearest_free(grid, here_cell)
     goal_cell = frame.to_cell(*goal_xy)
     target = _nearest_free(grid, goal_cell)
     result = plan(planner, grid, start, target, nearest=True, **options)
     cells = list(result.path) or [start]
     found = result.found and target == goal_cell
-    if cells[0] != frame.to_cell(*here):
-        cells.insert(0, frame.to_cell(*here))
+    if cells[0] != here_cell:
+        cells.insert(0, here_cell)
     return _Route(frame, cells, here, goal_xy, found)
 
 
@@ -329,7 +330,7 @@ def _nearest_free(grid: np.ndarray, cell: tuple[int, int]) -> tuple[int, int]:
     inside a newly dilated obstacle, so this reads a few dozen cells, not the whole floor.
     """
     rows, cols = grid.shape
-    r, c = min(max(cell[0], 0), rows - 1), min(max(cell[1], 0), cols - 1)
+    r, c = _clamp(grid, cell)
     if not grid[r, c]:
         return (r, c)
     k = 1
@@ -344,6 +345,12 @@ def _nearest_free(grid: np.ndarray, cell: tuple[int, int]) -> tuple[int, int]:
         elif k >= max(rows, cols):
             raise ValueError("the map has no free cell")
         k *= 2
+
+
+def _clamp(grid: np.ndarray, cell: tuple[int, int]) -> tuple[int, int]:
+    """`cell` moved onto the grid: the nearest cell of its edge when it lies outside."""
+    rows, cols = grid.shape
+    return min(max(cell[0], 0), rows - 1), min(max(cell[1], 0), cols - 1)
 
 
 def _stamp(grid: np.ndarray, new: np.ndarray, element: np.ndarray) -> None:
