@@ -308,3 +308,12 @@ def test_a_believed_pose_off_the_floor_is_planned_from_the_floors_edge():
     route = _plan_route("astar", frame, grid, (-0.4, 3.0), (6.0, 3.0), {})
     assert route.found and all(frame.contains(tuple(c)) for c in route.cells)
     assert isinstance(route.blocked_ahead(grid, 0), bool)
+
+
+def test_the_uwb_defaults_are_the_shipped_file():
+    assert UwbConfig() == load_uwb()
+
+
+def test_a_uwb_file_without_a_ranging_localization_is_refused(cli):
+    p = cli("route", "--uwb", str(shipped_path("robots", "pozyx_uwb.yaml")))
+    assert p.returncode == 2 and "--uwb: needs a localization that ranges" in p.stderr

@@ -92,7 +92,12 @@ def add_localization_option(p) -> None:
 
 def uwb_of(args):
     """The UWB file `--uwb` names, read (None: the shipped one, when it is needed)."""
-    return None if args.uwb is None else load_uwb(args.uwb)
+    if args.uwb is None:
+        return None
+    if args.localization is None or not ESTIMATORS.get(args.localization)(None).uses_ranges:
+        raise UsageError(f"--uwb: needs a localization that ranges (--localization uwb or "
+                         f"ekf), not {args.localization or 'truth'}")
+    return load_uwb(args.uwb)
 
 
 def localization_of(args) -> str | None:
