@@ -59,3 +59,7 @@ MAX_STUDY_RUNS = 250_000  # runs of one study: planning them takes ~0.4 GB and s
 DRY_RUN_SAMPLES = 5
 DRY_RUN_SAMPLE_S = 2.0
 MAX_STUDY_WORKERS = 1024  # worker processes of one study: each is a process and its memory
+# Part arrivals of one shift (an arrivals CSV's rows, or what its rates would draw): a part a
+# second for a week is ~600,000; each arrival is a few hundred bytes while the shift runs.
+MAX_ARRIVALS = 1_000_000
+MAX_RATES = 1_000         # rate changes of one shift: one a minute for a shift of 16 hours

@@ -80,12 +80,14 @@ class Plant:
         self.in_outgoing = 0
         self._finish_at: tuple[int, simpy.Event] | None = None
         self.supply: SupplyConfig | None = None
+        self.feed = None   # what restocks an emptied incoming slot, if not a random refill
         self.changed = env.event()
 
-    def run_continuously(self, supply: SupplyConfig) -> None:
-        """Shift operation: emptied incoming slots refill with parts of random type, and parts
-        delivered to the outgoing warehouse are taken away, each after the configured time."""
-        self.supply = supply
+    def run_continuously(self, supply: SupplyConfig, feed=None) -> None:
+        """Shift operation: emptied incoming slots refill with parts of random type (or, with a
+        `feed`, are told to it: `feed.emptied(place)`), and parts delivered to the outgoing
+        warehouse are taken away, each after the configured time."""
+        self.supply, self.feed = supply, feed
 
     # --- what the dispatcher may see -------------------------------------------------------
     def free_destinations(self, ptype: PartType) -> list[str]:
@@ -151,7 +153,10 @@ class Plant:
         if machine is not None:
             self.lane_busy[machine.name] = None
         elif self.supply is not None and self.layout.kind_of[place] == "incoming":
-            self.env.process(self._refill(place))
+            if self.feed is not None:
+                self.feed.emptied(place)
+            else:
+                self.env.process(self._refill(place))
         self.log.append((self.env.now, "pick", agv, part.id, place, part.type.letter))
         self.notify()
         return part

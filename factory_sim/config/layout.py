@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from itertools import pairwise
 from typing import Literal
 
-from factory_sim.limits import MAX_COORD_M
+from factory_sim.limits import MAX_COORD_M, MAX_HOURS
 
 Point = tuple[float, float]
 #: the bounds of every coordinate, so a floor stays a floor
@@ -97,13 +98,45 @@ class DelayConfig:
             raise ValueError("high_s must be >= low_s")
 
 
+#: an arrival rate of one part type: at most one a second
+RATE = {"min": 0.0, "max": 3600.0, "unit": "parts/h"}
+
+
+@dataclass(frozen=True)
+class RateConfig:
+    """Part arrivals from `from_h` (hours into the shift) until the next rate's start: a Poisson
+    stream of each type at its rate."""
+
+    from_h: float = field(metadata={"min": 0.0, "max": MAX_HOURS, "unit": "h"})
+    raw_per_h: float = field(default=0.0, metadata=RATE)
+    semi_per_h: float = field(default=0.0, metadata=RATE)
+    processed_per_h: float = field(default=0.0, metadata=RATE)
+
+
 @dataclass(frozen=True)
 class SupplyConfig:
-    """Continuous operation (shifts): parts arrive in incoming slots, leave outgoing slots."""
+    """Continuous operation (shifts): parts arrive in incoming slots, leave outgoing slots.
+
+    By default every emptied incoming slot is refilled after `refill_s` with a part of random
+    type. `arrivals` (a CSV beside the layout) or `rates` (piecewise-constant, per type) make
+    parts arrive by schedule instead: an arrival takes a free incoming slot, or queues until a
+    slot is emptied and restocked `refill_s` later. `due_after_s` gives every part without a due
+    time of its own one that long after its arrival.
+    """
 
     # at least a second apart, so a week of shift is at most ~600,000 arrivals per slot
     refill_s: float = field(default=30.0, metadata={**DURATION, "min": 1.0})
     clear_s: float = field(default=30.0, metadata={**DURATION, "min": 1.0})
+    arrivals: str | None = None
+    rates: tuple[RateConfig, ...] = field(default=(), metadata={"max_len": "MAX_RATES"})
+    due_after_s: float | None = field(default=None, metadata={**DURATION, "max": 7 * 86_400.0})
+
+    def validate(self) -> None:
+        if self.arrivals is not None and self.rates:
+            raise ValueError("give arrivals (a CSV) or rates, not both")
+        starts = [r.from_h for r in self.rates]
+        if any(b <= a for a, b in pairwise(starts)):
+            raise ValueError("rates: from_h must increase from one rate to the next")
 
 
 @dataclass(frozen=True)
