@@ -9,7 +9,7 @@ from pathlib import Path
 from factory_sim import shift
 from factory_sim.competition import ROUTE_SOURCES, SLOT_S, THESIS_BEST_S, run_round
 from factory_sim.config.build import metadata_of
-from factory_sim.config.layout import DelayConfig
+from factory_sim.config.layout import DelayConfig, SupplyConfig
 from factory_sim.config.shipped import DEFAULT_LAYOUT, agv_for_layout, load_agv, load_layout
 from factory_sim.fleet.dispatch import DISPATCH_POLICIES
 from factory_sim.fleet.traffic import TRAFFIC_POLICIES
@@ -105,6 +105,11 @@ def add_parsers(sub) -> None:
                    f"{shift.DEFAULT_AGV})")
     s.add_argument("--hours", type=hours, default=8.0, help="shift length (default 8)")
     s.add_argument("--start", default="sw", help="depot the AGVs start from (default sw)")
+    s.add_argument("--arrivals", metavar="FILE.csv",
+                   help="parts arrive by this schedule (columns time_s,type[,due_s]) instead "
+                   "of the layout's supply")
+    s.add_argument("--due-after", metavar="S",
+                   help="each part without a due time is due S seconds after it arrives")
     _fleet_options(s, default_agvs=20, plot_help="write a PNG of the shift")
     r.set_defaults(run=cmd_round)
     s.set_defaults(run=cmd_shift)
@@ -240,9 +245,11 @@ def cmd_shift(args) -> int:
     layout, source = load_layout(args.layout)
     floor = Floor(layout, source)
     args.start = any_case(args.start, floor.starts)
+    due_after = None if args.due_after is None else number(
+        args.due_after, metadata_of(SupplyConfig, "due_after_s"), "--due-after")
     result = shift.run_shift(args.agvs, args.hours, args.seed, robot=args.robot,
                              start=args.start, dispatch=args.dispatch, traffic=args.traffic,
-                             floor=floor)
+                             floor=floor, arrivals=args.arrivals, due_after_s=due_after)
     if args.json:
         print(json.dumps(result.to_dict()))
     else:
@@ -253,6 +260,11 @@ def cmd_shift(args) -> int:
               f"{100 * sum(result.utilisation) / n:.0f} % on average; waiting "
               f"{sum(result.waiting_s) / n:.0f} s per AGV; collisions "
               f"{result.collisions}, deadlocks {result.deadlocks}")
+        if result.orders:
+            print(f"orders with a due time {result.orders}: {result.late} late "
+                  f"({100 * result.late_share:.0f} %, {result.open_orders} not delivered), "
+                  f"tardiness {result.mean_tardiness_s:.0f} s on average, "
+                  f"{result.max_tardiness_s:.0f} s at most")
     if args.events:
         write_atomic(args.events, "".join(json.dumps(e) + "\n" for e in result.event_log))
     if args.plot:
