@@ -62,4 +62,3 @@ MAX_STUDY_WORKERS = 1024  # worker processes of one study: each is a process and
 # Part arrivals of one shift (an arrivals CSV's rows, or what its rates would draw): a part a
 # second for a week is ~600,000; each arrival is a few hundred bytes while the shift runs.
 MAX_ARRIVALS = 1_000_000
-MAX_RATES = 1_000         # rate changes of one shift: one a minute for a shift of 16 hours

@@ -119,6 +119,8 @@ FILE_KINDS = {
               ("cli", ["round", "1", "--layout", "{}"])),
     "factory": (LayoutConfig, shipped_path("layouts", "factory_grid.yaml"),
                 ("cli", ["shift", "--hours", "0.05", "--agvs", "2", "--layout", "{}"])),
+    "factory-peak": (LayoutConfig, shipped_path("layouts", "factory_grid_peak.yaml"),
+                     ("cli", ["shift", "--hours", "0.05", "--agvs", "2", "--layout", "{}"])),
     "planning": (ScenarioConfig, shipped_path("layouts", "thesis_avoid_1.yaml"),
                  ("cli", ["plan", "--layout", "{}"])),
     "patrol": (ScenarioConfig, shipped_path("layouts", "patrol_factory.yaml"),

@@ -128,7 +128,7 @@ class SupplyConfig:
     refill_s: float = field(default=30.0, metadata={**DURATION, "min": 1.0})
     clear_s: float = field(default=30.0, metadata={**DURATION, "min": 1.0})
     arrivals: str | None = None
-    rates: tuple[RateConfig, ...] = field(default=(), metadata={"max_len": "MAX_RATES"})
+    rates: tuple[RateConfig, ...] = ()   # bounded by MAX_YAML_NODES; what they draw by MAX_ARRIVALS
     due_after_s: float | None = field(default=None, metadata={**DURATION, "max": 7 * 86_400.0})
 
     def validate(self) -> None:
