@@ -94,7 +94,7 @@ def shift_arrivals(floor: Floor, hours: float, seed: int, arrivals: str | Path |
     CSV `arrivals` (else the layout's `supply.arrivals`, beside the layout) or the layout's
     rates; `due_after_s` overrides the layout's."""
     supply = floor.layout.supply or SupplyConfig()
-    due_after = supply.due_after_s if due_after_s is None else due_after_s
+    due_after = _due_after(floor, due_after_s)
     shift_s = hours * 3600.0
     if arrivals is None and supply.arrivals is not None:
         arrivals = Path(floor.source).parent / supply.arrivals
@@ -107,6 +107,13 @@ def shift_arrivals(floor: Floor, hours: float, seed: int, arrivals: str | Path |
             raise ShiftError(f"{floor.source}: supply.{err}") from None
         return "rates", with_due_times(drawn, due_after)
     return "continuous", None
+
+
+def _due_after(floor: Floor, due_after_s: float | None) -> float | None:
+    """The due-time allowance: the caller's, else the layout's supply's (None: no due times)."""
+    if due_after_s is not None:
+        return due_after_s
+    return (floor.layout.supply or SupplyConfig()).due_after_s
 
 
 def start_shift(floor: Floor, robot: AgvConfig | str | None, agvs: int, start: str, seed: int,
@@ -183,8 +190,7 @@ def _planner_kpis(run: FloorModel, log: list[tuple], supply: str, schedule, due_
         times = [a.t for a in schedule]
         unplaced = [a.due for a in run.plant.feed.backlog if a.due is not None]
     else:
-        after = (floor.layout.supply or SupplyConfig()).due_after_s
-        after = after if due_after_s is None else due_after_s
+        after = _due_after(floor, due_after_s)
         due = {} if after is None else {r[2]: r[0] + after for r in log if r[1] == "part"}
         arrived = sum(1 for r in log if r[1] == "part")
         times, unplaced = (), ()
