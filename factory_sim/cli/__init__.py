@@ -23,7 +23,7 @@ from . import (
     study_cmd,
     udp_cmd,
 )
-from .common import Parser, UsageError
+from .common import Parser, UsageError, in_cli_terms
 
 USER_ERRORS = (UsageError, RoundError, ShiftError, NavigationError, ConfigError, FloorError,
                StudyError, StoreError)
@@ -45,11 +45,12 @@ def build_parser() -> Parser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    parser, args = build_parser(), None
     try:
-        args = build_parser().parse_args(argv)
+        args = parser.parse_args(argv)
         return args.run(args)
     except USER_ERRORS as err:
-        print(f"factory-sim: error: {err}", file=sys.stderr)
+        print(f"factory-sim: error: {in_cli_terms(err, parser, args)}", file=sys.stderr)
         return 2
     except BrokenPipeError:   # the reader of stdout went away (e.g. `| head`): not an error
         sys.stdout = None
