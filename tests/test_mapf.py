@@ -279,3 +279,20 @@ def test_every_movingai_cell_letter_reads_as_free_or_blocked(tmp_path):
     path.write_text("type octile\nheight 2\nwidth 4\nmap\n.GS@\nOTW.\n")
     assert read_map(str(path)).free.tolist() == [[True, True, True, False],
                                                  [False, False, False, True]]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(3, 6), st.integers(3, 6), st.data())
+def test_an_open_grid_with_two_free_cells_is_always_solved(tmp_path_factory, w, h, data):
+    """On a biconnected graph that is not a cycle, with two cells to spare, every instance has
+    a solution (Kornhauser et al.), so a complete solver must find one."""
+    n = data.draw(st.integers(1, w * h - 2))
+    cells = data.draw(st.permutations(range(w * h)))
+    goals = data.draw(st.permutations(range(w * h)))
+    agents = [((s % w, s // w), (g % w, g // w)) for s, g in zip(cells[:n], goals[:n],
+                                                                  strict=True)]
+    instance = load_instance(*write_instance(tmp_path_factory.mktemp("m"), ["." * w] * h,
+                                             agents), n)
+    plan = solve(instance, 60.0, improve=False)
+    assert plan.solved
+    checked(instance, plan)
