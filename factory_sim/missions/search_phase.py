@@ -14,7 +14,7 @@ from itertools import islice
 import numpy as np
 
 from factory_sim.robot.gas import GasArray
-from factory_sim.search.base import SearchStrategy
+from factory_sim.search.base import SearchStrategy, start_search
 
 from .explore import MapNavigator
 
@@ -67,8 +67,10 @@ class Seeker:
         return bool(self.strategy.found and self.found_time_s is not None)
 
     def begin(self, pose, reading: float, now: float) -> None:
-        """Take the reading that crossed the threshold and head for the first target."""
-        self.phase = self._go_to(pose, self.strategy.start(pose[:2], reading, now))
+        """Take the reading that crossed the threshold and head for the first target (a
+        strategy that asks is told the heading the robot was driving)."""
+        first = start_search(self.strategy, pose[:2], reading, now, heading_rad=pose[2])
+        self.phase = self._go_to(pose, first)
 
     def command(self, pose, now: float, rows: Sequence, reading: float):
         """The command for the step starting at `now`; `rows` are the trace rows so far (at

@@ -7,6 +7,7 @@ the strategy last gave, and answers with the next target. It owns its state and 
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from typing import Protocol
 
@@ -21,7 +22,9 @@ class SearchStrategy(Protocol):
     """A source seeker: samples in, targets out, and a verdict once it believes it has the source.
 
     `start` takes the first sample (the reading that triggered the search) and returns the first
-    target. `next_target` takes the sample at the target just reached (or wherever the robot is
+    target; a strategy that starts from the robot's direction of travel (the thesis' Eq. 4.15)
+    also takes it as a keyword `heading_rad` (see `start_search`).
+    `next_target` takes the sample at the target just reached (or wherever the robot is
     when the caller asks) and returns the next target, or None once the search is over. `found`
     and `estimate` hold the verdict: whether the strategy declared the source, and where.
     """
@@ -39,6 +42,15 @@ StrategyFactory = Callable[..., SearchStrategy]
 STRATEGIES: Registry[StrategyFactory] = Registry("search strategy")
 #: class decorator: make a strategy available under a name in `STRATEGIES`
 register = STRATEGIES.register
+
+
+def start_search(strategy: SearchStrategy, position_xy: XY, reading: float, t: float,
+                 heading_rad: float | None = None) -> XY | None:
+    """`strategy.start`, handing it the heading the robot was driving when its `start` takes
+    a `heading_rad`: the others, written before the keyword existed, keep working."""
+    if heading_rad is not None and "heading_rad" in inspect.signature(strategy.start).parameters:
+        return strategy.start(position_xy, reading, t, heading_rad=heading_rad)
+    return strategy.start(position_xy, reading, t)
 
 
 def make_strategy(strategy: str | StrategyFactory, rng: np.random.Generator,

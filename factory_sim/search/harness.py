@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..world.plume import SCALE_MAX, Leak, field_at
-from .base import XY, StrategyFactory, make_strategy
+from .base import XY, StrategyFactory, make_strategy, start_search
 
 SUCCESS_APPROACH_M = 0.5
 SUCCESS_ERROR_M = 1.0
@@ -51,11 +51,12 @@ def run_search(strategy_name: str | StrategyFactory, leak: Leak, start_xy: XY,
                bounds: tuple[float, float, float, float], rng: np.random.Generator, *,
                time_cap_s: float = 300.0, noise_std: float = 0.5, speed_mps: float = 0.267,
                sample_period_s: float = 0.1, params: dict[str, float] | None = None,
-               ) -> SearchOutcome:
+               heading_rad: float | None = None) -> SearchOutcome:
     """Run one search by `strategy_name` (a registered name, or a strategy factory itself) from
     `start_xy` on the floor `bounds` = (x_min, y_min, x_max, y_max).
 
-    The clock starts at the leak's start; `time_cap_s` is counted from there. `rng` seeds both the
+    The clock starts at the leak's start; `time_cap_s` is counted from there. `heading_rad` is
+    the direction the robot was driving when the search began (None: it stood). `rng` seeds both the
     strategy and the sensor noise, so one seed gives one outcome.
     """
     strategy_rng, noise_rng = rng.spawn(2)
@@ -71,7 +72,8 @@ def run_search(strategy_name: str | StrategyFactory, leak: Leak, start_xy: XY,
     min_distance = float(np.hypot(*(here - source)))
     path_length = 0.0
     targets: list[XY] = []
-    target = strategy.start(_xy(here), float(read(here[None], leak.start_s)[0]), leak.start_s)
+    target = start_search(strategy, _xy(here), float(read(here[None], leak.start_s)[0]),
+                          leak.start_s, heading_rad)
     while target is not None and elapsed < time_cap_s:
         goal = np.clip(np.asarray(target, dtype=float), low, high)
         targets.append(_xy(goal))

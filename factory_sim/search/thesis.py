@@ -21,8 +21,12 @@ How the ambiguities are read here:
   by the generator.
 - Z_Higher is the highest reading so far including the current one, so Z_Higher <= Z_Actual means
   the current reading is the best.
-- The first move, with no previous position, goes one step along `initial_heading` (an index 0-7
-  counter-clockwise from east), drawn from the generator when not given.
+- The first move has no previous position of the search's own. The thesis' robot "keeps going
+  upwards in the Y axis" after leaving the route (§6.4.2): its d = Actual - Previous is the
+  direction it was driving, so by default (`first_heading="travel"`) the first move is one step
+  along the heading the caller gives (`start(..., heading_rad=)`). `first_heading="random"`
+  draws one of the eight headings from the generator instead, as it does when no heading is
+  given; `initial_heading` (an index 0-7 counter-clockwise from east) fixes it.
 
 Stopping rule: the thesis lets the robot circle the peak forever (§6.4.1). Here the source is
 declared once `stop_steps` readings in a row have not beaten the best by more than `min_rise`
@@ -39,6 +43,8 @@ import numpy as np
 
 from .base import XY, register
 
+#: where the first move goes: the direction of travel, or a compass heading drawn at random
+FIRST_HEADINGS = ("travel", "random")
 COMPASS = np.array([(math.cos(k * math.pi / 4), math.sin(k * math.pi / 4)) for k in range(8)])
 
 
@@ -59,9 +65,13 @@ class ThesisSearch:
 
     def __init__(self, rng: np.random.Generator, *, step_m: float = 0.3, stop_steps: int = 12,
                  stop_radius_m: float | None = None, min_rise: float = 0.5,
-                 initial_heading: int | None = None) -> None:
+                 initial_heading: int | None = None, first_heading: str = "travel") -> None:
         if step_m <= 0 or stop_steps < 1:
             raise ValueError("step_m must be positive and stop_steps at least 1")
+        if first_heading not in FIRST_HEADINGS:
+            raise ValueError(f"first_heading: must be one of {', '.join(FIRST_HEADINGS)}, "
+                             f"got {first_heading!r}")
+        self.first_heading = first_heading
         self._rng = rng
         self.step_m = step_m
         self.stop_steps = stop_steps
@@ -71,15 +81,21 @@ class ThesisSearch:
         self.found = False
         self.estimate: XY | None = None
 
-    def start(self, position_xy: XY, reading: float, t: float) -> XY | None:
+    def start(self, position_xy: XY, reading: float, t: float,
+              heading_rad: float | None = None) -> XY | None:
         here = np.asarray(position_xy, dtype=float)
-        self.heading = (int(self._rng.integers(8)) if self._initial_heading is None
-                        else self._initial_heading % 8)
+        if self._initial_heading is not None:
+            d = COMPASS[self._initial_heading % 8]
+        elif self.first_heading == "travel" and heading_rad is not None:
+            d = np.array([math.cos(heading_rad), math.sin(heading_rad)])
+        else:
+            d = COMPASS[int(self._rng.integers(8))]
+        self.heading = nearest_heading(d)
         self._actual, self._z_actual = here, float(reading)
         self.best_xy, self.best_z = here, float(reading)
         self._recent: deque[np.ndarray] = deque(maxlen=self.stop_steps)
         self.found, self.estimate = False, None
-        return _xy(here + self.step_m * COMPASS[self.heading])
+        return _xy(here + self.step_m * d)
 
     def next_target(self, position_xy: XY, reading: float, t: float) -> XY | None:
         if self.found:
