@@ -10,6 +10,7 @@ from factory_sim.config.shipped import amr_file, load_amr, load_scenario
 from factory_sim.missions.navigate import robot_radius_m
 from factory_sim.missions.patrol import check_leak, run_patrol
 from factory_sim.planning import PLANNERS
+from factory_sim.robot.gas import GAS_ARRAYS
 from factory_sim.search import DEFAULT_STRATEGY, STRATEGIES
 
 from .common import (
@@ -51,6 +52,10 @@ def add_parsers(sub) -> None:
     p.add_argument("--search", default=DEFAULT_STRATEGY, metavar="NAME|all",
                    help=f"search strategy: {', '.join(STRATEGIES.names())} or all, in any "
                    f"case (default: {DEFAULT_STRATEGY})")
+    p.add_argument("--sensors", default="realistic", choices=list(GAS_ARRAYS),
+                   help="realistic: the MQ sensors' lag, noise and ADC, standing 1 s at each "
+                   "search target (default); ideal: the thesis' conditions, the concentration "
+                   "at the robot with no lag, noise or dwell")
     p.add_argument("--max-time", metavar="S", default="600",
                    help="simulated time cap in seconds (default 600)")
     p.add_argument("--keep-agvs-working", action="store_true",
@@ -92,7 +97,7 @@ def cmd_patrol(args) -> int:
                                threshold=threshold, planner=args.planner, search=name,
                                seed=args.seed, max_time_s=max_time,
                                stop_agvs=False if args.keep_agvs_working else None,
-                               source=source))
+                               sensors=args.sensors, source=source))
     if progress is not None:
         progress(len(runs), len(names))
     if args.json:

@@ -35,6 +35,7 @@ from factory_sim.config.scenario import ScenarioConfig, threshold_problem
 from factory_sim.config.shipped import shipped_path
 from factory_sim.robot import PointFollower, spline_route
 from factory_sim.robot.body import AmrBody
+from factory_sim.robot.gas import sensing_problem
 from factory_sim.robot.lidar import Lidar, Scan
 from factory_sim.robot.loop import STOP, ControlLoop
 from factory_sim.search import DEFAULT_STRATEGY, STRATEGIES, make_strategy
@@ -179,7 +180,9 @@ class PatrolModel:
     Randomness comes from `seed` or a caller's `rng`, never both; `env` is a caller's clock
     (the fleet and anything else on it run with the patrol). The model ends once the search is
     over (`end_when_done`) or after `max_time_s` (None: never). `keep_trace` keeps every row of
-    the time series, else only the rows the search's settling needs.
+    the time series, else only the rows the search's settling needs. `sensors` is "realistic"
+    (the MQ chain, standing `settle_s`, 1 s by default, at each target) or "ideal" (the
+    thesis' conditions: the concentration at the robot, no lag or noise, no dwell by default).
 
     `step()` advances one 40 ms period, `run(until=...)` to a time or to the end, `result()`
     reads it. `on_alarm(model)`, `on_scan(model, scan)` and `on_declare(model)` are called when
@@ -192,10 +195,10 @@ class PatrolModel:
                  route: Sequence | None = None, loop_route: bool = True,
                  planner: str = "wastar", search=DEFAULT_STRATEGY, seed: int | None = None,
                  rng: np.random.Generator | None = None, env: simpy.Environment | None = None,
-                 max_time_s: float | None = 600.0, settle_s: float = SETTLE_S,
+                 max_time_s: float | None = 600.0, settle_s: float | None = None,
                  plume: PlumeConfig | None = None, gas: GasArrayConfig | None = None,
                  lidar: LidarConfig | None = None, stop_agvs: bool | None = None,
-                 end_when_done: bool = True, keep_trace: bool = True,
+                 sensors: str = "realistic", end_when_done: bool = True, keep_trace: bool = True,
                  on_alarm: Callable[[PatrolModel], object] | None = None,
                  on_scan: Callable[[PatrolModel, Scan], object] | None = None,
                  on_declare: Callable[[PatrolModel], object] | None = None,
@@ -211,6 +214,11 @@ class PatrolModel:
         if problem := threshold_problem(self.threshold):
             raise NavigationError(f"threshold: {problem}")
         STRATEGIES.resolve(search)   # an unknown name fails now, not at the alarm
+        if problem := sensing_problem(sensors):
+            raise NavigationError(f"sensors: {problem}")
+        if settle_s is None:
+            settle_s = SETTLE_S if sensors == "realistic" else 0.0
+        self.sensing = sensors
         self.search, self.settle_s, self.end_when_done = search, settle_s, end_when_done
         self.plume = make_plume(plume or PlumeConfig())
         self.on_alarm, self.on_scan, self.on_declare = on_alarm, on_scan, on_declare
@@ -221,7 +229,8 @@ class PatrolModel:
         self.env = env or simpy.Environment()
         start = (float(scenario.start[0]), float(scenario.start[1]))
         pose = (*start, math.radians(scenario.start_heading_deg))
-        self.body = AmrBody(scenario, amr, pose, encoder_rng, gas or load_gas_array(), gas_rng)
+        self.body = AmrBody(scenario, amr, pose, encoder_rng, gas or load_gas_array(), gas_rng,
+                            sensing=sensors)
         self.sensors = self.body.sensors
         self.dt_s = amr.controller.period_s
         self.loop = ControlLoop(
@@ -427,16 +436,17 @@ class PatrolModel:
 def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
                leak_time_s: float | None = None, threshold: float | None = None,
                planner: str = "wastar", search: str = DEFAULT_STRATEGY, seed: int = 0,
-               max_time_s: float = 600.0, settle_s: float = SETTLE_S,
+               max_time_s: float = 600.0, settle_s: float | None = None,
                plume: PlumeConfig | None = None,
                gas: GasArrayConfig | None = None, lidar: LidarConfig | None = None,
-               stop_agvs: bool | None = None,
+               stop_agvs: bool | None = None, sensors: str = "realistic",
                source: str = "<scenario>") -> PatrolResult | list[PatrolResult]:
     """Patrol `scenario`'s route until a leak is found or `max_time_s` passes (`PatrolModel`).
 
     At each search target the robot stands `settle_s` and the strategy gets the reading
     corrected for the sensors' lag (`search_phase.settled_reading`); 0 hands it the filtered
-    reading on arrival. `search="all"` runs every registered strategy on the same scenario and
+    reading on arrival (the default with `sensors="ideal"`, the thesis' conditions).
+    `search="all"` runs every registered strategy on the same scenario and
     seed and returns their results in a list. A scenario with a `fleet` runs its AGVs on the
     same clock; `stop_agvs` (default: the scenario's `stop_on_alarm`) stops them where they are
     when the alarm is raised.
@@ -452,7 +462,7 @@ def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
         model = PatrolModel(scenario, amr, leak=leak, leak_time_s=leak_time_s,
                             threshold=threshold, planner=planner, search=name, seed=seed,
                             max_time_s=max_time_s, settle_s=settle_s, plume=plume, gas=gas,
-                            lidar=lidar, stop_agvs=stop_agvs, source=source)
+                            lidar=lidar, stop_agvs=stop_agvs, sensors=sensors, source=source)
         model.run()
         results.append(model.result())
     return results if search == "all" else results[0]

@@ -21,7 +21,7 @@ from factory_sim.world.footprint import FootprintChecker
 from factory_sim.world.plume import Leak, field_at
 
 from .drive import DiffDrive, Pose
-from .gas import GasArray
+from .gas import GAS_ARRAYS
 from .odometry import Encoders, Odometry
 
 #: what an obstacle does to the body: nothing (it passes through, and the contact is counted:
@@ -38,12 +38,13 @@ class AmrBody:
     """The robot's body at `pose`; `leak` None is clean air (the loop sets it when it starts).
 
     `errors` replaces the robot file's odometry errors (``OdometryErrors()`` is a perfect robot).
+    `sensing` names the gas array's kind in `gas.GAS_ARRAYS`: "realistic" or "ideal".
     """
 
     def __init__(self, scenario: ScenarioConfig | None, amr: AmrConfig, pose: Pose,
                  encoder_rng: np.random.Generator, gas: GasArrayConfig | None = None,
                  gas_rng: np.random.Generator | None = None, leak: Leak | None = None, *,
-                 errors: OdometryErrors | None = None) -> None:
+                 errors: OdometryErrors | None = None, sensing: str = "realistic") -> None:
         self.dt = amr.controller.period_s
         self.drive = DiffDrive(amr)
         self.encoders = Encoders(amr, encoder_rng, errors)
@@ -51,7 +52,7 @@ class AmrBody:
         self.checker = None if scenario is None else FootprintChecker(scenario_space(scenario),
                                                                       amr)
         self.start_contact = False if self.checker is None else self.checker.start(pose)
-        self.sensors = None if gas is None else GasArray(gas, gas_rng)
+        self.sensors = None if gas is None else GAS_ARRAYS[sensing](gas, gas_rng)
         self.leak = leak
         self.pose = pose
         n = 0 if self.sensors is None else len(self.sensors.names)

@@ -138,3 +138,26 @@ class GasArray:
     def combined(self, filtered: np.ndarray) -> float:
         """The one reading (0-100) the detection threshold is tested on."""
         return self._combine(np.asarray(filtered), self._sensitivity)
+
+
+class IdealGasArray(GasArray):
+    """The thesis' sensing (§4.3): SimTwo computed the concentration at the robot's position and
+    handed it on as it was, so every sensor reads the true concentration with no lag, noise,
+    quantisation or filtering. It judges a search strategy apart from the sensors it runs on."""
+
+    def sample(self, concentration_true: float, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        if dt_s <= 0:
+            raise ValueError(f"dt_s must be > 0, got {dt_s}")
+        level = np.full(len(self.sensors), float(concentration_true))
+        return level, level.copy()
+
+
+#: the sensing a run can choose: the MQ chain (the default) or the thesis' ideal readings
+GAS_ARRAYS: dict[str, type[GasArray]] = {"realistic": GasArray, "ideal": IdealGasArray}
+
+
+def sensing_problem(sensors: str) -> str | None:
+    """What is wrong with a sensing name, or None."""
+    if sensors in GAS_ARRAYS:
+        return None
+    return f"must be one of {', '.join(GAS_ARRAYS)}, got {sensors!r}"

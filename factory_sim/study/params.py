@@ -74,7 +74,8 @@ class ShiftParams:
 @dataclass(frozen=True)
 class PatrolParams:
     """A patrol that meets a gas leak. `route` names a route of the study's `routes:`;
-    `noise_scale` multiplies every gas sensor's noise."""
+    `noise_scale` multiplies every gas sensor's noise; `sensors` is "realistic" or "ideal"
+    (the thesis' conditions, as `factory-sim patrol --sensors`)."""
 
     layout: str = "patrol_factory.yaml"
     robot: str = DEFAULT_AMR
@@ -87,6 +88,7 @@ class PatrolParams:
     max_time: float = field(default=600.0, metadata={"gt": 0, "max": MAX_PATROL_S, "unit": "s"})
     route: str | None = None
     noise_scale: float = field(default=1.0, metadata={"min": 0, "max": MAX_NOISE_SCALE})
+    sensors: Literal["realistic", "ideal"] = "realistic"
 
     def validate(self) -> None:
         _check(STRATEGIES, "search", self.search)

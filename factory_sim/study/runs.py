@@ -130,7 +130,8 @@ def _patrol(*, seed: int, **inputs: Any) -> dict[str, Any]:
     r = run_patrol(scenario, load_amr(inputs["robot"]), leak=inputs["leak"],
                    leak_time_s=inputs["leak_time"], threshold=inputs["threshold"],
                    planner=inputs["planner"], search=inputs["search"], seed=seed,
-                   max_time_s=inputs["max_time"], gas=gas, source=source)
+                   max_time_s=inputs["max_time"], gas=gas, sensors=inputs["sensors"],
+                   source=source)
     delay = None if r.detection_time_s is None else r.detection_time_s - r.leak_time_s
     search = (None if r.found_time_s is None or r.detection_time_s is None
               else r.found_time_s - r.detection_time_s)
