@@ -1,0 +1,32 @@
+# Thesis §6.4.2, first scenario: gas search with obstacle avoidance (Fig. 6.22).
+#
+# From the thesis' text: the 10 x 10 m floor, the gas model of the obstacle-free test (source at
+# (8, 5), Fig. 6.20) "in the same gas model in the previous verification", the robot starting near
+# the origin and driving a working route until the alarm, "several obstacles" in the scene that
+# the robot does not know in advance, and targets it cannot reach replaced by the nearest
+# reachable point; it converged on the source without collisions.
+#
+# Read from the figure: nothing measurable. The text we have carries no image, so Fig. 6.22 gives
+# no positions or sizes; everything below but the source, the floor and the start is chosen.
+#
+# Chosen: the start, working route, leak time and threshold of thesis_gas_1.yaml (the "previous
+# verification"), so that the two runs differ only by the obstacles; three obstacles placed
+# beside the way the search climbs from the route (south-west of the source, east of it, and a
+# wall north of it), close enough that its targets land next to or behind them and the planner
+# takes it round, none straight across the way (Eq. 4.15 cannot pass a wall across its heading:
+# it circles the best point on the near side). Each keeps 0.5 m or more from the route.
+name: thesis gas search 3
+notes: "§6.4.2, Fig. 6.22: obstacles, leak at (8, 5), robot near the origin"
+bounds_min: [0.0, 0.0]
+bounds_max: [10.0, 10.0]
+start: [0.5, 0.5]
+start_heading_deg: 0.0
+obstacles:
+  - {name: box_sw, min: [6.3, 2.3], max: [6.9, 2.9]}
+  - {name: box_e, min: [8.3, 3.6], max: [8.7, 4.2]}
+  - {name: wall_n, min: [6.8, 6.2], max: [8.2, 6.6]}
+route: [[3.0, 1.0], [6.0, 1.0], [8.5, 1.2], [9.2, 3.0], [9.0, 8.0], [6.0, 9.0], [2.0, 9.0],
+        [1.0, 6.0], [1.0, 2.0]]
+leak: [8.0, 5.0]
+leak_time_s: 20.0
+threshold: 30.0
