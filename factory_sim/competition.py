@@ -24,6 +24,12 @@ from factory_sim.routes.table_router import table_router_for
 R, G, B = PartType.RAW, PartType.SEMI, PartType.PROCESSED
 #: the part types each round may contain [rules]
 ROUND_TYPES = {1: (B,), 2: (G, B), 3: (R, G, B)}
+#: the part types a round must contain: round 2 a semi-processed part ("semi-processed boxes
+#: are going to be present", thesis §3.1.1), round 3 one of each type ("in the third round all
+#: three types of boxes are introduced", thesis §3.3.3; "Round 3: all three types",
+#: RAF_LITE_FACTS.md; the thesis team's real round 3 had a raw, a semi and a processed part).
+#: A floor with fewer incoming slots than that holds as many different types as it has slots.
+ROUND_NEEDS = {1: (), 2: (G,), 3: (R, G, B)}
 RULES = ("2019", "2022")
 SLOT_S = 600.0
 #: the thesis team's best times on the real field, FNR 2019 (Table 6.1)
@@ -39,10 +45,16 @@ class RoundError(FactorySimError, ValueError):
 
 
 def arrangements(round_no: int, slots: int = 4) -> list[str]:
-    """Every arrangement a round allows (round 2 has at least one semi-processed part)."""
+    """Every arrangement a round allows (`ROUND_NEEDS`), in lexicographic order."""
     letters = "".join(t.letter for t in ROUND_TYPES[round_no])
     out = ["".join(c) for c in itertools.product(letters, repeat=slots)]
-    return [a for a in out if round_no != 2 or "G" in a]
+    return [a for a in out if _meets_needs(round_no, slots, set(a))]
+
+
+def _meets_needs(round_no: int, slots: int, letters: set[str]) -> bool:
+    """Whether an arrangement of these letters holds the parts its round must contain."""
+    needs = {t.letter for t in ROUND_NEEDS[round_no]}
+    return len(letters & needs) >= min(len(needs), slots)
 
 
 @cache
@@ -67,6 +79,11 @@ def check_boxes(round_no: int, boxes: str, slots: int) -> tuple[PartType, ...]:
     if round_no == 2 and PartType.SEMI not in types:
         raise RoundError(f"boxes: round 2 has at least one semi-processed part (G); {boxes!r} "
                          "has none")
+    if not _meets_needs(round_no, slots, set(boxes)):
+        missing = " or ".join(t.name.lower() for t in ROUND_NEEDS[round_no] if t not in types)
+        raise RoundError(f"boxes: round {round_no} has a part of each type, R, G and B (\"in "
+                         f"the third round all three types of boxes are introduced\", thesis "
+                         f"§3.3.3); {boxes!r} has no {missing} part")
     return types
 
 
@@ -167,22 +184,38 @@ def draw_boxes(round_no: int, boxes: str | None, slots: int, rng) -> tuple[PartT
 
 def _drawn_arrangement(round_no: int, slots: int, rng) -> str:
     """The arrangement at a uniformly drawn index of `arrangements(round_no, slots)`, found
-    without listing them (a 16-slot floor has 3^16).
-
-    The list is every string over the round's letters in lexicographic order; round 2 leaves
-    out only its very last one (no semi part, all processed), so an index counts in the base of
-    the letters either way."""
+    without listing them (a 16-slot floor has 3^16): the index is read off, slot by slot, from
+    how many allowed arrangements begin with each letter (`_completions`)."""
     letters = "".join(t.letter for t in ROUND_TYPES[round_no])
-    count = len(letters) ** slots - (round_no == 2)
-    if count <= np.iinfo(np.int64).max:
-        index = int(rng.integers(count))
-    else:   # beyond one draw's range: a digit per slot is as uniform
-        return "".join(letters[int(d)] for d in rng.integers(len(letters), size=slots))
-    digits = []
+    completions = _completions(round_no, slots, letters)
+    count = completions[slots][frozenset()]
+    if count > np.iinfo(np.int64).max:   # beyond one draw's range: a digit per slot, redrawn
+        while True:                      # until it holds what the round needs (almost always)
+            drawn = "".join(letters[int(d)] for d in rng.integers(len(letters), size=slots))
+            if _meets_needs(round_no, slots, set(drawn)):
+                return drawn
+    index, held, out = int(rng.integers(count)), frozenset(), []
+    for left in range(slots - 1, -1, -1):
+        for letter in letters:
+            after = completions[left][held | {letter}]
+            if index < after:
+                out.append(letter)
+                held |= {letter}
+                break
+            index -= after
+    return "".join(out)
+
+
+def _completions(round_no: int, slots: int, letters: str) -> list[dict[frozenset, int]]:
+    """`table[k][held]`: how many ways k more slots can be filled so that the arrangement,
+    already holding the letters `held`, meets its round's needs."""
+    sets = [frozenset(c for c, bit in zip(letters, bits, strict=True) if bit)
+            for bits in itertools.product((0, 1), repeat=len(letters))]
+    table = [{held: int(_meets_needs(round_no, slots, set(held))) for held in sets}]
     for _ in range(slots):
-        index, digit = divmod(index, len(letters))
-        digits.append(letters[digit])
-    return "".join(reversed(digits))
+        last = table[-1]
+        table.append({held: sum(last[held | {c}] for c in letters) for held in sets})
+    return table
 
 
 def score_plant(plant, types: tuple[PartType, ...], rules: str, limit_s: float) -> dict:

@@ -51,7 +51,7 @@ def test_no_two_bodies_overlap_in_any_round_3_arrangement(field, start, agvs):
 
 def test_the_body_audit_sees_what_reserving_nothing_does(field, kit_agv):
     hits = [run_round(3, b, 3, traffic="none", floor=field).collisions
-            for b in ("RGBB", "BBBB", "RRGG")]
+            for b in ("RGBB", "BBGR", "RRGB")]
     assert all(h > 0 for h in hits)
 
 
@@ -134,7 +134,7 @@ def test_conflicting_resources_are_never_held_at_once(field, kit_agv):
     from factory_sim.audit import occupancy
 
     table = conflicts(field, kit_agv)
-    for boxes in ("RGBB", "GRBR", "BBBB"):
+    for boxes in ("RGBB", "GRBR", "BBGR"):
         r = run_round(3, boxes, 3, floor=field)
         holds, _ = occupancy(r.event_log.records)
         by_res = {}

@@ -19,7 +19,7 @@ CASES = list(itertools.product((1, 2, 3), ("sw", "ne"), ("2019", "2022")))
 
 
 @pytest.mark.parametrize(("agvs", "start", "rules"), CASES)
-def test_all_81_round_3_arrangements_score_in_full(field, agvs, start, rules):
+def test_all_36_round_3_arrangements_score_in_full(field, agvs, start, rules):
     """Each arrangement: finished, full score inside the slot, no collision, no deadlock."""
     for boxes in arrangements(3):
         r = run_round(3, boxes, agvs, start, rules, seed=0, floor=field)
@@ -30,8 +30,10 @@ def test_all_81_round_3_arrangements_score_in_full(field, agvs, start, rules):
         assert r.part_errors == (), boxes
 
 
-def test_there_are_81_round_3_arrangements_and_15_for_round_2():
-    assert len(arrangements(3)) == 81 and len(set(arrangements(3))) == 81
+def test_there_are_36_round_3_arrangements_and_15_for_round_2():
+    """Round 3 holds a part of each type (thesis §3.3.3): 3^4 less those missing a type."""
+    assert len(arrangements(3)) == 36 and len(set(arrangements(3))) == 36
+    assert all(set(a) == set("RGB") for a in arrangements(3))
     assert len(arrangements(2)) == 15 and all("G" in a for a in arrangements(2))
     assert arrangements(1) == ["BBBB"]
 
@@ -61,6 +63,8 @@ def test_default_arrangement_is_drawn_from_the_seed_within_the_round(field):
     assert run_round(1, seed=3, floor=field).boxes == "BBBB"
     round2 = {run_round(2, seed=s, floor=field).boxes for s in range(12)}
     assert all(set(b) <= {"G", "B"} and "G" in b for b in round2) and len(round2) > 1
+    round3 = {run_round(3, seed=s, floor=field).boxes for s in range(12)}
+    assert all(set(b) == {"R", "G", "B"} for b in round3) and len(round3) > 1
 
 
 def test_the_dispatcher_cannot_see_unread_types(field):
@@ -69,12 +73,12 @@ def test_the_dispatcher_cannot_see_unread_types(field):
         log = run_round(3, boxes, 2, floor=field).event_log
         first = next(i for i, e in enumerate(log) if e["kind"] == "read")
         return [e for e in log[:first] if e["kind"] != "part"]
-    assert until_first_read("RGBB") == until_first_read("BBBR") == until_first_read("GGGG")
+    assert until_first_read("RGBB") == until_first_read("BBGR") == until_first_read("GGRB")
 
 
 def test_a_full_machine_accepts_no_new_part(field):
     """Between a part reaching a lane's output and its pick-up, nothing is dropped at the input."""
-    r = run_round(3, "RRRR", 3, delay=DelayConfig("uniform", low_s=5, high_s=40), seed=2,
+    r = run_round(3, "RRGB", 3, delay=DelayConfig("uniform", low_s=5, high_s=40), seed=2,
                   floor=field)
     lanes = {m.input: m.output for m in field.machines}
     full = set()
@@ -108,7 +112,7 @@ def test_rounds_take_a_plausible_time_for_the_kit_robot(field):
 def test_a_round_stops_at_its_last_delivery(field):
     """The clock stops at the drop that completes the round, not at some later event."""
     for agvs in (1, 2, 3):
-        for boxes in ("RGBB", "RRRR", "BGRG"):
+        for boxes in ("RGBB", "RRGB", "BGRG"):
             r = run_round(3, boxes, agvs, floor=field)
             outgoing = [e["t"] for e in r.event_log
                         if e["kind"] == "drop" and e["place"].startswith("out")]

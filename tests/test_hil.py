@@ -193,7 +193,7 @@ def good_rounds(jobs, field):
 
 #: a deterministic sample of the 97 rounds from the sw start, played in every run: round 1,
 #: a round 2 and three round 3s; the slow run plays the other 92
-SW_SAMPLE = [(1, "BBBB"), (2, arrangements(2)[7]), *((3, b) for b in arrangements(3)[4::38])]
+SW_SAMPLE = [(1, "BBBB"), (2, arrangements(2)[7]), *((3, b) for b in arrangements(3)[4::19])]
 
 
 @needs_host_tools
@@ -347,7 +347,7 @@ def test_the_avr_image_in_simavr_steps_as_the_host_build_and_wins_round_3(avr_di
     """Five arrangements with the unmodified AVR image in the loop: it wins each round, and the
     host build given the same inputs answers every step with the same motor, magnet, crossing
     and state frames."""
-    boxes = ["RGBB", "BBBB", "GBBB", "BRBB", "BBGR"]   # each type in each slot, short rounds
+    boxes = ["RGBB", "BRGB", "GBRB", "BBGR", "RBBG"]   # each type in each slot
     with ProcessPoolExecutor(2) as ex:
         results = list(ex.map(avr_round, [(avr_dir, b) for b in boxes]))
     for b, got, best, finished, fw, avr_steps, host_steps in results:

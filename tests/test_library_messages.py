@@ -38,6 +38,9 @@ def test_no_library_module_names_a_command_line_flag_in_an_error():
 
 @pytest.mark.parametrize(("call", "name"), [
     (lambda: fs.run_round(3, "BBBBB"), "boxes"),
+    (lambda: fs.run_round(3, "BBBB"), "boxes"),
+    (lambda: fs.run_patrol(fs.load_scenario("thesis_gas_2.yaml")[0], fs.load_amr(),
+                           sensors="perfect"), "sensors"),
     (lambda: fs.run_round(3, start="nw"), "start"),
     (lambda: fs.run_shift(agvs=0), "agvs"),
 ])
@@ -49,6 +52,8 @@ def test_a_library_error_names_its_parameter(call, name):
 
 @pytest.mark.parametrize(("argv", "said"), [
     (["round", "3", "--boxes", "BBBBB"], "factory-sim: error: --boxes: 'BBBBB' has 5 parts"),
+    (["round", "3", "--boxes", "BBBB"], "factory-sim: error: --boxes: round 3 has a part of each "
+                                        "type"),
     (["round", "3", "--start", "nw"], "factory-sim: error: --start: 'nw' is not a start area"),
     (["plan", "--layout", "layouts/thesis_gas_1.yaml"], "--goal: the scenario has none"),
 ])
