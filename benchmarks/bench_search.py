@@ -2,6 +2,8 @@
 
     python benchmarks/bench_search.py [--scenarios 100] [--noise 0.5 2.0] [--workers N]
                                       [--strategies thesis plume_fit]
+                                      [--sensors realistic ideal]
+                                      [--layouts thesis_gas_2.yaml thesis_gas_3.yaml --seeds 6]
 
 Each scenario is a 10 x 10 m floor with 2-5 random boxes (sides 0.2-2 m) and a random leak in
 the free floor. The start and the working route (a loop near the walls) are the same in every
@@ -18,7 +20,12 @@ the same seed, until it declares the source or the time cap passes. Per strategy
               successes (t interval)
   error       distance from the declared estimate to the source, over successes (t interval)
 `--noise` repeats everything with each sensor's noise standard deviation (percent of full
-scale) set to each value given; without it the shipped sensors are used.
+scale) set to each value given; without it the shipped sensors are used. `--sensors` repeats
+it under each sensing given: realistic (the MQ chain and a 1 s dwell at each target, the
+default) and ideal (the thesis' SimTwo: the concentration at the robot, no lag, noise or
+dwell), so that the algorithm and the sensing are judged apart. `--layouts` patrols the named
+shipped scenarios on seeds 0 .. `--seeds` - 1 instead of the random floors, and counts the
+runs whose search replanned round an obstacle and the collisions beside the success.
 Targets: the thesis strategy works as described (success rate >= 80 %); a stronger strategy
 (gradient, plume_fit) beats it on success rate and on path length (lower mean path ratio); the
 default strategy (`DEFAULT_STRATEGY`) succeeds at least as often as every other.
@@ -39,11 +46,12 @@ from scipy import ndimage
 
 from factory_sim.config import build
 from factory_sim.config.scenario import ScenarioConfig
-from factory_sim.config.shipped import load_amr
+from factory_sim.config.shipped import load_amr, load_scenario
 from factory_sim.missions.navigate import robot_radius_m
 from factory_sim.missions.patrol import load_gas_array, run_patrol
 from factory_sim.planning import astar
 from factory_sim.robot import spline_route
+from factory_sim.robot.gas import GAS_ARRAYS
 from factory_sim.search import DEFAULT_STRATEGY, STRATEGIES
 from factory_sim.search.harness import is_success
 from factory_sim.study.stats import format_interval, t_interval, wilson
@@ -124,22 +132,28 @@ def shortest_path_m(scenario: ScenarioConfig, radius: float, a, b) -> float:
     return plan.cost * frame.resolution_m
 
 
-def run_one(index: int, base_seed: int, strategy: str, noise: float | None) -> dict:
-    """One patrol of scenario `index` by `strategy`, reduced to the benchmark's numbers."""
+def run_one(index: int, base_seed: int, strategy: str, noise: float | None,
+            sensors: str = "realistic", layout: str | None = None) -> dict:
+    """One patrol of scenario `index` by `strategy` (of `layout` on seed `index`, when one is
+    named), reduced to the benchmark's numbers."""
     amr = load_amr()
     radius = robot_radius_m(amr)
-    scenario = make_scenario(index, base_seed, radius)
+    if layout is None:
+        scenario, seed = make_scenario(index, base_seed, radius), base_seed + index
+    else:
+        scenario, seed = load_scenario(layout)[0], index
     gas = load_gas_array()
     if noise is not None:
         gas = dataclasses.replace(gas, sensors=tuple(
             dataclasses.replace(s, noise_std_pct=noise) for s in gas.sensors))
-    r = run_patrol(scenario, amr, search=strategy, seed=base_seed + index,
-                   max_time_s=TIME_CAP_S, gas=gas)
+    r = run_patrol(scenario, amr, search=strategy, seed=seed, max_time_s=TIME_CAP_S, gas=gas,
+                   sensors=sensors)
     error = r.source_error_m
     success = is_success(r.found, error, r.min_distance_to_source_m)
-    out = {"index": index, "strategy": strategy, "noise": noise, "detected": r.detected,
-           "success": success, "find_s": None, "ratio": None, "error": None,
-           "wall_s": r.wall_time_s}
+    out = {"index": index, "strategy": strategy, "noise": noise, "sensors": sensors,
+           "layout": layout, "detected": r.detected, "success": success, "find_s": None,
+           "ratio": None, "error": None, "replanned": r.replans > 0,
+           "collisions": r.collisions, "wall_s": r.wall_time_s}
     if success:
         shortest = shortest_path_m(scenario, radius, r.detection_xy, r.leak_xy)
         out["find_s"] = r.found_time_s - r.detection_time_s
@@ -152,14 +166,25 @@ def summarise(rows: list[dict]) -> dict:
     n = len(rows)
     wins = sum(r["success"] for r in rows)
     return {"n": n, "detected": sum(r["detected"] for r in rows), "success": wilson(wins, n),
+            "wins": wins, "replanned": sum(r["replanned"] for r in rows),
+            "collisions": sum(r["collisions"] for r in rows),
             "find_s": t_interval(r["find_s"] for r in rows),
             "ratio": t_interval(r["ratio"] for r in rows),
             "error": t_interval(r["error"] for r in rows)}
 
 
-def report(noise, summary: dict[str, dict]) -> None:
+def report_layouts(sensors: str, layout: str, summary: dict[str, dict]) -> None:
+    """The shipped scenario's runs: successes, runs that replanned, collisions."""
+    print(f"\n{layout}, {sensors} sensors:")
+    for name, s in summary.items():
+        print(f"{name:<10} success {s['wins']}/{s['n']}, replanned round an obstacle "
+              f"{s['replanned']}/{s['n']}, collisions {s['collisions']}, detected "
+              f"{s['detected']}/{s['n']}")
+
+
+def report(noise, summary: dict[str, dict], sensors: str = "realistic") -> None:
     label = "shipped sensors" if noise is None else f"sensor noise {noise:g} % of full scale"
-    print(f"\n{label}: mean [95 % CI]")
+    print(f"\n{label}, {sensors} sensing: mean [95 % CI]")
     head = (f"{'strategy':<10} {'n':>4} {'detected':>9}  {'success %':<22} {'find time s':<24} "
             f"{'path ratio':<20} {'error m':<20}")
     print(head)
@@ -210,13 +235,22 @@ def main(argv=None) -> int:
     ap.add_argument("--strategies", nargs="+", choices=STRATEGIES.names(), default=None,
                     help="measure only these (default: every registered strategy); one at a "
                     "time keeps a run short on a busy machine")
+    ap.add_argument("--sensors", nargs="+", choices=list(GAS_ARRAYS), default=["realistic"],
+                    help="the sensing of each repeat: realistic (default), ideal, or both")
+    ap.add_argument("--layouts", nargs="+", default=None, metavar="FILE",
+                    help="shipped scenarios to patrol on seeds 0..--seeds-1 instead of the "
+                    "random floors")
+    ap.add_argument("--seeds", type=int, default=6, help="seeds per layout (default 6)")
     args = ap.parse_args(argv)
     strategies = sorted(args.strategies or STRATEGIES)
     noises = args.noise or [None]
-    jobs = [(i, args.seed, s, z) for z in noises for i in range(args.scenarios)
-            for s in strategies]
-    print(f"{args.scenarios} scenarios x {len(strategies)} strategies x {len(noises)} noise "
-          f"levels, cap {TIME_CAP_S:g} s, {args.workers} workers", file=sys.stderr)
+    places = ([(i, None) for i in range(args.scenarios)] if args.layouts is None else
+              [(i, name) for name in args.layouts for i in range(args.seeds)])
+    jobs = [(i, args.seed, s, z, m, layout) for m in args.sensors for z in noises
+            for i, layout in places for s in strategies]
+    print(f"{len(places)} scenarios x {len(strategies)} strategies x {len(noises)} noise "
+          f"levels x {len(args.sensors)} sensings, cap {TIME_CAP_S:g} s, {args.workers} "
+          "workers", file=sys.stderr)
     rows: list[dict] = []
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
@@ -226,10 +260,16 @@ def main(argv=None) -> int:
             print(f"\r{done}/{len(jobs)} runs, {time.perf_counter() - t0:.0f} s", end="",
                   file=sys.stderr, flush=True)
     print(file=sys.stderr)
-    for z in noises:
-        summary = {s: summarise([r for r in rows if r["strategy"] == s and r["noise"] == z])
-                   for s in strategies}
-        report(z, summary)
+    for m in args.sensors:
+        for z in noises:
+            for layout in [None] if args.layouts is None else args.layouts:
+                summary = {s: summarise([r for r in rows if r["strategy"] == s
+                                         and r["noise"] == z and r["sensors"] == m
+                                         and r["layout"] == layout]) for s in strategies}
+                if layout is None:
+                    report(z, summary, m)
+                else:
+                    report_layouts(m, layout, summary)
     print(f"\nwall time {time.perf_counter() - t0:.1f} s "
           f"(simulation {sum(r['wall_s'] for r in rows):.1f} s summed over runs)")
     return 0

@@ -10,9 +10,9 @@
 # no positions or sizes; everything below but the source, the floor and the start is chosen.
 #
 # Chosen: the start, working route, leak time and threshold of thesis_gas_1.yaml (the "previous
-# verification"), so that the two runs differ only by the obstacles; three obstacles placed
-# beside the way the search climbs from the route (south-west of the source, east of it, and a
-# wall north of it), close enough that its targets land next to or behind them and the planner
+# verification"), so that the two runs differ only by the obstacles; four obstacles placed
+# beside the way the search climbs from the route (two south-west of the source, one east of it,
+# and a wall north of it), close enough that its targets land next to or behind them and the planner
 # takes it round, none straight across the way (Eq. 4.15 cannot pass a wall across its heading:
 # it circles the best point on the near side). Each keeps 0.5 m or more from the route.
 name: thesis gas search 3
@@ -25,6 +25,7 @@ obstacles:
   - {name: box_sw, min: [6.3, 2.3], max: [6.9, 2.9]}
   - {name: box_e, min: [8.3, 3.6], max: [8.7, 4.2]}
   - {name: wall_n, min: [6.8, 6.2], max: [8.2, 6.6]}
+  - {name: box_w, min: [6.6, 3.9], max: [7.1, 4.4]}
 route: [[3.0, 1.0], [6.0, 1.0], [8.5, 1.2], [9.2, 3.0], [9.0, 8.0], [6.0, 9.0], [2.0, 9.0],
         [1.0, 6.0], [1.0, 2.0]]
 leak: [8.0, 5.0]
