@@ -106,3 +106,15 @@ def test_the_thesis_search_replans_round_the_obstacles_without_touching_them(amr
     assert sum(r.replans > 0 for r in runs) >= 3
     assert all(r.collisions == 0 for r in runs)
     assert all(r.detected for r in runs)
+
+
+def test_a_patrol_study_keeps_its_stored_runs_keys_at_the_realistic_default():
+    """`sensors` joined the patrol's parameters later: at its default a run's key is the one it
+    had before, so stored runs are found again; ideal runs are new runs."""
+    from factory_sim.study.spec import run_key
+    before = {"layout": "patrol_factory.yaml", "search": "thesis", "noise_scale": 1.0}
+    realistic = run_key("patrol", {**before, "sensors": "realistic"}, 7, files=())
+    assert realistic == run_key("patrol", before, 7, files=())
+    assert run_key("patrol", {**before, "sensors": "ideal"}, 7, files=()) != realistic
+    assert run_key("shift", {"agvs": 2, "sensors": "realistic"}, 7, files=()) != run_key(
+        "shift", {"agvs": 2}, 7, files=())

@@ -7,7 +7,7 @@ study's `fixed:` and `grid:` keys are the option names a user already knows, wit
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 from factory_sim.competition import check_boxes
 from factory_sim.config.shipped import DEFAULT_AGV, DEFAULT_AMR, DEFAULT_LAYOUT
@@ -100,6 +100,10 @@ def _check(registry: Registry, key: str, name: str) -> None:
     if problem := registry.problem(name):
         raise ValueError(f"{key}: {problem}")
 
+
+#: parameters a kind gained after studies of it were stored, with their default: at that default
+#: they stay out of a run's key, so that the runs stored before are found again
+LATER_PARAMS: dict[str, dict[str, Any]] = {"patrol": {"sensors": "realistic"}}
 
 #: parameters that name a file, resolved against the study file's folder or the shipped ones
 FILE_PARAMS = {"layout": "layouts", "robot": "robots"}

@@ -44,7 +44,7 @@ from factory_sim.config.shipped import load_scenario, resolve
 from factory_sim.config.yamlsafe import ConfigError, YamlMap, describe, load_yaml
 from factory_sim.limits import MAX_SEED, MAX_STUDY_RUNS
 
-from .params import FILE_PARAMS, PARAMS
+from .params import FILE_PARAMS, LATER_PARAMS, PARAMS
 
 HEADER_KEYS = ("kind", "name", "description", "seed", "repeats", "routes")
 TOP_KEYS = (*HEADER_KEYS, "fixed", "grid", "samples")
@@ -173,8 +173,10 @@ def repeat_seed(study_seed: int, repeat: int) -> int:
 
 def run_key(kind: str, inputs: dict[str, Any], seed: int, files=FILE_PARAMS) -> str:
     """The identity of a run: its kind, inputs (the parameters in `files` by content, not by
-    name or place) and seed."""
-    named = {k: v["sha256"] if k in files and v else v for k, v in inputs.items()}
+    name or place) and seed; a parameter added later counts only away from its default."""
+    later = LATER_PARAMS.get(kind, {})
+    named = {k: v["sha256"] if k in files and v else v for k, v in inputs.items()
+             if k not in later or later[k] != v}
     text = json.dumps({"kind": kind, "inputs": named, "seed": seed}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
