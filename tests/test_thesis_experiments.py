@@ -4,6 +4,7 @@ obstacle scenarios the search must meet."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -118,3 +119,13 @@ def test_a_patrol_study_keeps_its_stored_runs_keys_at_the_realistic_default():
     assert run_key("patrol", {**before, "sensors": "ideal"}, 7, files=()) != realistic
     assert run_key("shift", {"agvs": 2, "sensors": "realistic"}, 7, files=()) != run_key(
         "shift", {"agvs": 2}, 7, files=())
+
+
+def test_patrol_sensors_ideal_on_the_command_line(capsys):
+    from factory_sim.cli import main
+    assert main(["patrol", "--layout", "thesis_gas_2.yaml", "--search", "thesis",
+                 "--sensors", "ideal", "--json", "--seed", "0"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["sensors"] == "ideal" and d["success"] and d["collisions"] == 0
+    assert main(["patrol", "--sensors", "perfect"]) == 2
+    assert "--sensors" in capsys.readouterr().err

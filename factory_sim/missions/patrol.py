@@ -96,6 +96,7 @@ class PatrolResult:
     map_grid: np.ndarray = field(repr=False)
     map_frame: object = field(repr=False)
     fleet: FleetOutcome | None = field(default=None, repr=False)
+    sensors: str = "realistic"
 
     @property
     def source_error_m(self) -> float | None:
@@ -116,7 +117,8 @@ class PatrolResult:
 
         def pt(p):
             return None if p is None else [round(p[0], 4), round(p[1], 4)]
-        return {"scenario": self.scenario, "search": self.strategy, "leak": pt(self.leak_xy),
+        return {"scenario": self.scenario, "search": self.strategy, "sensors": self.sensors,
+                "leak": pt(self.leak_xy),
                 "leak_time_s": self.leak_time_s, "threshold": self.threshold,
                 "detected": self.detected, "detection_time_s": r(self.detection_time_s),
                 "detection_xy": pt(self.detection_xy), "found": self.found,
@@ -430,7 +432,7 @@ class PatrolModel:
             wall_time_s=self._wall_s, sensor_names=self.sensors.names, trace=trace,
             route=self.route, targets=tuple(self.targets), leak=self.leak,
             map_grid=self.nav.grid, map_frame=self.nav.frame,
-            fleet=None if self.fleet is None else self.fleet.outcome())
+            fleet=None if self.fleet is None else self.fleet.outcome(), sensors=self.sensing)
 
 
 def run_patrol(scenario: ScenarioConfig, amr: AmrConfig, *, leak=None,
