@@ -6,7 +6,7 @@ from .harness import SearchOutcome, run_search
 
 #: the strategy a patrol searches with unless told another: the most successful of the shipped
 #: ones over the 100 scenarios of benchmarks/bench_search.py (plume_fit 83 %, gradient 81 %,
-#: thesis 73 %; docs/sensing.md), and the fastest and closest to the source of them
+#: thesis 74 %; docs/sensing.md), and the fastest and closest to the source of them
 DEFAULT_STRATEGY = "plume_fit"
 
 __all__ = [
