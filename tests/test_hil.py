@@ -191,9 +191,9 @@ def good_rounds(jobs, field):
     return results
 
 
-#: a deterministic sample of the 97 rounds from the sw start, played in every run: round 1,
-#: a round 2 and three round 3s; the slow run plays the other 92
-SW_SAMPLE = [(1, "BBBB"), (2, arrangements(2)[7]), *((3, b) for b in arrangements(3)[4::19])]
+#: a deterministic sample of the 52 rounds from the sw start, played in every run: round 1,
+#: a round 2 and three round 3s; the slow run plays the other 47
+SW_SAMPLE = [(1, "BBBB"), (2, arrangements(2)[7]), *((3, b) for b in arrangements(3)[4::12])]
 
 
 @needs_host_tools
@@ -206,17 +206,17 @@ def test_the_host_build_wins_a_sample_of_the_rounds_from_the_sw_start(firmware_d
 @pytest.mark.slow
 @needs_host_tools
 def test_the_host_build_wins_every_other_round_from_the_sw_start(firmware_dir, field):
-    """With the sample, round 1, the 15 arrangements of round 2 and all 81 of round 3."""
+    """With the sample, round 1, the 15 arrangements of round 2 and all 36 of round 3."""
     jobs = [(hil(firmware_dir), n, b, "sw") for n in (1, 2, 3) for b in arrangements(n)
             if (n, b) not in SW_SAMPLE]
-    assert len(good_rounds(jobs, field)) == 1 + 15 + 81 - len(SW_SAMPLE)
+    assert len(good_rounds(jobs, field)) == 1 + 15 + 36 - len(SW_SAMPLE)
 
 
 @needs_host_tools
 def test_the_host_build_wins_rounds_from_the_ne_start(firmware_dir, field):
     """A deterministic sample from the mirrored start, with the NE tables."""
     jobs = [(hil(firmware_dir, "ne"), n, b, "ne") for n, b in [(1, "BBBB"), (2, "GBGG")]]
-    jobs += [(hil(firmware_dir, "ne"), 3, b, "ne") for b in arrangements(3)[5::10]]
+    jobs += [(hil(firmware_dir, "ne"), 3, b, "ne") for b in arrangements(3)[5::4]]
     assert len(good_rounds(jobs, field)) == 2 + 8
 
 
