@@ -7,9 +7,11 @@
 #
 # Reconstructed (the figures give no numbers): the start (0.5, 0.5) heading east; the working
 # route, a loop along the south of the floor towards the east wall and back by the north, so that
-# it passes below the source and the search heads up the Y axis; the leak starting 20 s into the
-# run and the threshold of 30 on the 0-100 scale, crossed about 4.9 m from the source with the
-# default plume (PlumeConfig: Eq. 4.14 with D·t = 5 m²).
+# it passes below the source; the leak starting 20 s into the run and the threshold of 30 on the
+# 0-100 scale, crossed about 4.9 m from the source with the default plume (PlumeConfig: Eq. 4.14
+# with D·t = 5 m²). The alarm comes on the route's eastward leg, so Eq. 4.15's first move (along
+# the direction of travel) goes east, then the search turns north-west and up: the climb "upwards
+# in the Y axis" straight from the route is thesis_gas_2's.
 name: thesis gas search 1
 notes: "§6.4.1, Fig. 6.21: no obstacles, leak at (8, 5), robot near the origin"
 bounds_min: [0.0, 0.0]
