@@ -41,6 +41,11 @@ MAX_DILATION_WORK = 2_000_000_000
 MAX_DILATION_REACH_CELLS = 25
 MAX_OBSTACLES = 1_000
 MAX_POLYGON_POINTS = 100
+#: UWB anchors of one floor: the Pozyx gateway takes 1,000 (§4.1.2); every range of the filter's
+#: multilateration solves over all of them, so more cost time without fixing a position better
+MAX_UWB_ANCHORS = 1_000
+#: anchors a position in the plane needs: three ranges fix it (§4.1.2, Fig. 4.17)
+MIN_UWB_ANCHORS = 3
 MAX_WAYPOINTS = 1_000        # waypoints of a working route, in a file or on the command line
 # Points of a route's densely evaluated spline (every 1 cm): 10 km of route in ~250 MB of arrays.
 MAX_ROUTE_SAMPLES = 1_000_000
@@ -59,3 +64,6 @@ MAX_STUDY_RUNS = 250_000  # runs of one study: planning them takes ~0.4 GB and s
 DRY_RUN_SAMPLES = 5
 DRY_RUN_SAMPLE_S = 2.0
 MAX_STUDY_WORKERS = 1024  # worker processes of one study: each is a process and its memory
+# Part arrivals of one shift (an arrivals CSV's rows, or what its rates would draw): a part a
+# second for a week is ~600,000; each arrival is a few hundred bytes while the shift runs.
+MAX_ARRIVALS = 1_000_000
