@@ -1,7 +1,10 @@
 """Competition rounds: every arrangement finishes, scores in full, and never collides."""
 
+import contextlib
 import dataclasses
+import io
 import itertools
+import json
 
 import pytest
 import simpy
@@ -65,6 +68,20 @@ def test_default_arrangement_is_drawn_from_the_seed_within_the_round(field):
     assert all(set(b) <= {"G", "B"} and "G" in b for b in round2) and len(round2) > 1
     round3 = {run_round(3, seed=s, floor=field).boxes for s in range(12)}
     assert all(set(b) == {"R", "G", "B"} for b in round3) and len(round3) > 1
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_round_all_sets_a_like_for_like_round_3_beside_table_6_1(seed):
+    """The thesis' round 3 had a raw, a semi and a processed part (and a fourth it lost): so has
+    the round-3 row `round all` draws, whatever the seed."""
+    from factory_sim.cli import main
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["round", "all", "--json", "--seed", str(seed)]) == 0
+    third = json.loads(out.getvalue())["rounds"][2]
+    assert third["round"] == 3 and sorted(set(third["boxes"])) == ["B", "G", "R"]
+    assert len(third["boxes"]) == 4
 
 
 def test_the_dispatcher_cannot_see_unread_types(field):
