@@ -99,14 +99,16 @@ def test_realistic_stays_the_default_and_a_bad_sensing_names_the_parameter(amr):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["thesis_gas_2.yaml", "thesis_gas_3.yaml"])
-def test_the_thesis_search_replans_round_the_obstacles_without_touching_them(amr, name):
-    scenario, source = fs.load_scenario(name)
-    runs = [fs.run_patrol(scenario, amr, search="thesis", seed=seed, source=source)
-            for seed in range(6)]
-    assert sum(r.replans > 0 for r in runs) >= 3
-    assert all(r.collisions == 0 for r in runs)
-    assert all(r.detected for r in runs)
+def test_the_thesis_search_replans_round_the_obstacles_without_touching_them(amr):
+    """§6.4.2's two scenarios, seeds 0-5: on most runs a newly mapped obstacle blocks the path
+    ahead and the search plans round it; none touches an obstacle."""
+    runs = []
+    for name in ("thesis_gas_2.yaml", "thesis_gas_3.yaml"):
+        scenario, source = fs.load_scenario(name)
+        runs += [fs.run_patrol(scenario, amr, search="thesis", seed=seed, source=source)
+                 for seed in range(6)]
+    assert sum(r.replans > 0 for r in runs) > len(runs) / 2
+    assert all(r.collisions == 0 and r.detected for r in runs)
 
 
 def test_a_patrol_study_keeps_its_stored_runs_keys_at_the_realistic_default():
