@@ -7,7 +7,7 @@ study's `fixed:` and `grid:` keys are the option names a user already knows, wit
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 from factory_sim.competition import check_boxes
 from factory_sim.config.shipped import DEFAULT_AGV, DEFAULT_AMR, DEFAULT_LAYOUT
@@ -74,7 +74,8 @@ class ShiftParams:
 @dataclass(frozen=True)
 class PatrolParams:
     """A patrol that meets a gas leak. `route` names a route of the study's `routes:`;
-    `noise_scale` multiplies every gas sensor's noise."""
+    `noise_scale` multiplies every gas sensor's noise; `sensors` is "realistic" or "ideal"
+    (the thesis' conditions, as `factory-sim patrol --sensors`)."""
 
     layout: str = "patrol_factory.yaml"
     robot: str = DEFAULT_AMR
@@ -87,6 +88,7 @@ class PatrolParams:
     max_time: float = field(default=600.0, metadata={"gt": 0, "max": MAX_PATROL_S, "unit": "s"})
     route: str | None = None
     noise_scale: float = field(default=1.0, metadata={"min": 0, "max": MAX_NOISE_SCALE})
+    sensors: Literal["realistic", "ideal"] = "realistic"
 
     def validate(self) -> None:
         _check(STRATEGIES, "search", self.search)
@@ -98,6 +100,10 @@ def _check(registry: Registry, key: str, name: str) -> None:
     if problem := registry.problem(name):
         raise ValueError(f"{key}: {problem}")
 
+
+#: parameters a kind gained after studies of it were stored, with their default: at that default
+#: they stay out of a run's key, so that the runs stored before are found again
+LATER_PARAMS: dict[str, dict[str, Any]] = {"patrol": {"sensors": "realistic"}}
 
 #: parameters that name a file, resolved against the study file's folder or the shipped ones
 FILE_PARAMS = {"layout": "layouts", "robot": "robots"}
