@@ -226,7 +226,8 @@ def _ctrl_c_held():
     """Take a Ctrl-C pressed while a local cluster starts once it is up. Interrupted half-way,
     the cluster is left to Dask's exit handler, which fails on the workers still starting and
     prints its traceback; once up, it is closed as after any interrupt. (Its worker processes
-    ignore Ctrl-C: `factory_sim.spawned`.)"""
+    ignore Ctrl-C, `factory_sim.spawned`, once they have imported that far: a worker the Ctrl-C
+    reaches sooner dies, the start fails, and that failure is the interrupt's.)"""
     if (threading.current_thread() is not threading.main_thread()
             or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
         yield
@@ -235,6 +236,10 @@ def _ctrl_c_held():
     signal.signal(signal.SIGINT, lambda *_: pressed.append(True))
     try:
         yield
+    except Exception:
+        if not pressed:
+            raise
+        # the Ctrl-C reached a worker before it could ignore it: the start failed for that
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler)
     if pressed:
