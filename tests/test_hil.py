@@ -212,6 +212,7 @@ def test_the_host_build_wins_every_other_round_from_the_sw_start(firmware_dir, f
     assert len(good_rounds(jobs, field)) == 1 + 15 + 36 - len(SW_SAMPLE)
 
 
+@pytest.mark.slow
 @needs_host_tools
 def test_the_host_build_wins_rounds_from_the_ne_start(firmware_dir, field):
     """A deterministic sample from the mirrored start, with the NE tables."""
@@ -356,6 +357,7 @@ def test_the_avr_image_in_simavr_steps_as_the_host_build_and_wins_round_3(avr_di
         assert avr_steps == host_steps, b
 
 
+@pytest.mark.slow
 @needs_host_tools
 def test_a_missing_build_is_made_once_into_the_cache_the_environment_names(
         tmp_path, monkeypatch, capsys):

@@ -216,6 +216,7 @@ def test_the_firmware_asks_again_for_a_lost_frame_and_takes_each_step_once(host_
 
 # --- rounds through a garbled link ----------------------------------------------------------
 
+@pytest.mark.slow
 @needs_host_tools
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_a_round_through_1_percent_garbled_bytes_is_the_clean_round(host_hil, seed):
@@ -328,6 +329,7 @@ def test_the_command_keeps_a_round_whose_firmware_fell_silent_and_fails(
     assert "no reply to step 201" in err and "8.0 s into the round" in err
 
 
+@pytest.mark.slow
 @needs_host_tools
 def test_an_edited_source_gets_a_build_of_its_own(tmp_path, monkeypatch):
     """A build made before the frame format changed would not understand the simulator: a

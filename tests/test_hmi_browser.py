@@ -122,6 +122,7 @@ def test_the_page_opens_with_the_scenarios_route_and_a_scale(page):
     _screenshot(page, "hmi_preloaded.png")
 
 
+@pytest.mark.slow
 def test_click_a_route_patrol_it_and_find_the_leak(page):
     """Waypoints by click, one removed by right click, Start, Leak: the robot drives the spline,
     the gas alarm goes off, the search runs and declares a source (where depends on when the
@@ -169,6 +170,7 @@ def _wait_still(page) -> list:
     pytest.fail("the robot did not stop after the keys were released")
 
 
+@pytest.mark.slow
 def test_teleop_by_keyboard_moves_the_robot_and_the_camera(page):
     """With Teleop on, the up arrow drives forward and A turns left; released, the robot stops.
     The key press to visible motion latency is printed."""

@@ -26,6 +26,7 @@ def run_json(capsys, *args):
     return json.loads(capsys.readouterr().out)
 
 
+@pytest.mark.slow
 def test_a_declared_source_is_a_success_only_near_the_leak(capsys):
     """`success` is the studies' verdict; the text calls a declaration outside it a miss."""
     for args in (["--search", "plume_fit"], ["--search", "thesis"]):
@@ -151,6 +152,7 @@ def test_agvs_keep_working_when_asked_and_the_amr_does_the_same(fleet_patrols):
     assert patrol_dict(working) == patrol_dict(alone)   # working AGVs are not seen
 
 
+@pytest.mark.slow
 def test_stopped_agvs_are_obstacles_the_search_sees_and_goes_round():
     """Seed 6: an AGV stops on the search's way. The LIDAR maps it, the plan goes round it, and
     the AMR never touches a stopped AGV; without the fleet the same search drives through."""

@@ -32,6 +32,7 @@ def test_twenty_agvs_work_an_eight_hour_shift_safely(full_shift):
     assert r.collisions == 0 and r.deadlocks == 0 and r.part_errors == ()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [2727543821, 2351327623, 4291099476])
 def test_twenty_agvs_are_safe_over_more_seeds(grid, seed):
     """Seeds of the shipped AGV-count study; the first once showed an AGV still arriving

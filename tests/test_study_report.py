@@ -148,6 +148,7 @@ def test_many_groups_give_one_row_per_value_of_the_parameter_that_matters(tmp_pa
     assert height < 2500 and width < 2000
 
 
+@pytest.mark.slow
 def test_routes_keep_their_rows_and_many_go_to_several_files(tmp_path, figures):
     routes = {f"r{i}": [[2.0 + i, 1.0], [8.0, 2.0 + i], [2.0, 9.0]] for i in range(6)}
     rows = patrol_rows(lambda p: p["threshold"] < 40, routes=tuple(routes), searches=("thesis",),

@@ -109,6 +109,7 @@ HELPER = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_resumes_running_only_what_was_not_stored(tmp_path, monkeypatch):
     (tmp_path / "sweep_helper.py").write_text(HELPER)
     monkeypatch.syspath_prepend(str(tmp_path))

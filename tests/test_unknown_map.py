@@ -148,6 +148,7 @@ def _bench_search():
     return module
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("search", sorted(STRATEGIES))
 @pytest.mark.parametrize("index", [0, 74])
 def test_the_rrt_star_patrol_touches_nothing_on_the_search_benchmark_floors(index, search):
