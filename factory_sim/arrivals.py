@@ -8,6 +8,7 @@ warehouse (`shift_kpis.tardiness` scores it).
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections import deque
 from collections.abc import Sequence
@@ -18,7 +19,8 @@ import numpy as np
 
 from factory_sim.config import ConfigError
 from factory_sim.config.layout import RateConfig
-from factory_sim.limits import MAX_ARRIVALS
+from factory_sim.config.yamlsafe import read_text
+from factory_sim.limits import MAX_ARRIVALS, MAX_ARRIVALS_FILE_BYTES
 from factory_sim.parts import PartType
 
 #: what the `type` column may say, in any case
@@ -43,7 +45,8 @@ def read_arrivals(path: str | Path, shift_s: float) -> tuple[Arrival, ...]:
     """The arrivals of a CSV with a header row `time_s,type[,due_s]`; a ConfigError names the
     file, the line and the field of the first bad value."""
     path = str(path)
-    with open(path, newline="", encoding="utf-8") as f:
+    text = read_text(path, MAX_ARRIVALS_FILE_BYTES, "MAX_ARRIVALS_FILE_BYTES")
+    with io.StringIO(text, newline="") as f:
         rows = csv.reader(f)
         header = next(rows, None)
         names = [h.strip().lower() for h in header] if header else []

@@ -67,6 +67,7 @@ MAX_STUDY_WORKERS = 1024  # worker processes of one study: each is a process and
 # Part arrivals of one shift (an arrivals CSV's rows, or what its rates would draw): a part a
 # second for a week is ~600,000; each arrival is a few hundred bytes while the shift runs.
 MAX_ARRIVALS = 1_000_000
+MAX_ARRIVALS_FILE_BYTES = 100_000_000   # a hundred bytes a line at most: read whole, then parsed
 # MAPF grid floors (MovingAI .map/.scen). The benchmark's largest maps are 1024 x 1024 cells and
 # its scenarios go to a few thousand agents; each agent's goal has a distance table over the
 # free cells (about 12 bytes a cell as int32 and a list), so their product bounds the memory:

@@ -252,6 +252,21 @@ class _Converter:
         return [self.value(n) for n in nodes]
 
 
+def read_text(file: str, max_bytes: int, limit: str | None = None,
+              error: type[ConfigError] = ConfigError) -> str:
+    """The UTF-8 text of a regular file of at most `max_bytes` (`limit` names that bound in
+    the message); too large, not UTF-8 or not a regular file is a one-line `error`."""
+    data = read_regular(file, max_bytes)
+    if len(data) > max_bytes:
+        bound = f"the limit of {max_bytes}" if limit is None else f"{limit} = {max_bytes:,}"
+        raise error(f"file is larger than {bound} bytes", file=file)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise error("file is not valid UTF-8", file=file,
+                    line=data.count(b"\n", 0, err.start) + 1) from None
+
+
 def read_regular(file: str, max_bytes: int) -> bytes:
     """The first `max_bytes` + 1 bytes of a regular file; anything else is a `ConfigError`.
 
@@ -282,14 +297,7 @@ def load_yaml(path: str | os.PathLike[str], *, max_bytes: int = 1_000_000,
     document has passed the size, depth, cycle and tag checks.
     """
     file = os.fspath(path)
-    data = read_regular(file, max_bytes)
-    if len(data) > max_bytes:
-        raise ConfigError(f"file is larger than the limit of {max_bytes} bytes", file=file)
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        raise ConfigError("file is not valid UTF-8", file=file,
-                          line=data.count(b"\n", 0, err.start) + 1) from None
+    text = read_text(file, max_bytes)
     try:
         loader = _Loader(text, file, max_nodes)
         root = loader.get_single_node()

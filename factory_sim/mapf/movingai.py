@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from factory_sim.config.yamlsafe import ConfigError, read_regular
+from factory_sim.config.yamlsafe import ConfigError, read_text
 from factory_sim.limits import MAX_MAPF_CELLS, MAX_MAPF_FILE_BYTES
 
 FREE = frozenset(".GS")
@@ -53,16 +53,7 @@ class ScenarioEntry:
 
 
 def _lines(file: str) -> list[str]:
-    data = read_regular(file, MAX_MAPF_FILE_BYTES)
-    if len(data) > MAX_MAPF_FILE_BYTES:
-        raise MapfError(f"file is larger than MAX_MAPF_FILE_BYTES = {MAX_MAPF_FILE_BYTES:,} "
-                        "bytes", file=file)
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        raise MapfError("file is not valid UTF-8", file=file,
-                        line=data.count(b"\n", 0, err.start) + 1) from None
-    return text.splitlines()
+    return read_text(file, MAX_MAPF_FILE_BYTES, "MAX_MAPF_FILE_BYTES", MapfError).splitlines()
 
 
 def _header(lines: list[str], index: int, key: str, file: str) -> str:
