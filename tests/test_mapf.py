@@ -296,3 +296,21 @@ def test_an_open_grid_with_two_free_cells_is_always_solved(tmp_path_factory, w, 
     plan = solve(instance, 60.0, improve=False)
     assert plan.solved
     checked(instance, plan)
+
+
+@pytest.mark.slow
+def test_a_long_solve_shows_its_progress_in_a_pipe(cli):
+    """While the solution is improved (seconds of the time limit), lines go to stderr even
+    when it is not a terminal; `--quiet` leaves only the result."""
+    bench = Path(__file__).resolve().parents[1] / "benchmarks" / "mapf"
+    args = ("mapf", "--map", str(bench / "warehouse-161-63.map"), "--scen",
+            str(bench / "warehouse-161-63-random-1.scen"), "--agents", "200",
+            "--time-limit", "3", "--json")
+    p = cli(*args)
+    assert p.returncode == 0 and json.loads(p.stdout)["solved"]
+    lines = p.stderr.splitlines()
+    assert lines and all(line.startswith("mapf: 200 agents, seconds of the limit: ")
+                         for line in lines)
+    assert lines[-1].startswith("mapf: 200 agents, seconds of the limit: 3/3, done in")
+    quiet = cli(*args, "--quiet")
+    assert quiet.returncode == 0 and quiet.stderr == ""

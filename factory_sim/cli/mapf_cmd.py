@@ -10,6 +10,7 @@ from factory_sim.limits import MAX_MAPF_AGENTS, MAX_MAPF_TIME_S
 from factory_sim.mapf import SOLVER_NAME, check_solution, format_log, load_instance, solve
 
 from .common import UsageError, bounded_int, number, output, seed, write_atomic
+from .progress import add_quiet_option, progress_bar
 
 TIME_LIMIT = {"gt": 0.0, "max": MAX_MAPF_TIME_S, "unit": "s"}
 
@@ -32,6 +33,7 @@ def add_parsers(sub) -> None:
     m.add_argument("--output", metavar="SOLUTION.txt", help="write the solution log here")
     m.add_argument("--json", action="store_true", help="one JSON object on stdout")
     m.add_argument("--seed", type=seed, default=0, help="seed of the tie-breaks (default 0)")
+    add_quiet_option(m)
     m.set_defaults(run=cmd_mapf)
 
 
@@ -39,7 +41,9 @@ def cmd_mapf(args) -> int:
     time_limit = number(args.time_limit, TIME_LIMIT, "--time-limit")
     path = output(args.output, None, "--output")
     instance = load_instance(args.map, args.scen, args.agents)
-    plan = solve(instance, time_limit, args.seed)
+    plan = solve(instance, time_limit, args.seed,
+                 progress=progress_bar(f"mapf: {args.agents} agents, seconds of the limit",
+                                       args.quiet))
     starts = [e.start for e in instance.agents]
     goals = [e.goal for e in instance.agents]
     soc = makespan = 0

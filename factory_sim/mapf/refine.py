@@ -65,16 +65,18 @@ class _Table:
 
 
 def refine(neighbours: list[list[int]], dist: list[list[int]], configurations, goals: list[int],
-           deadline: float, rng: np.random.Generator, patience: int) -> list[tuple[int, ...]]:
+           deadline: float, rng: np.random.Generator, patience: int,
+           tick=lambda: None) -> list[tuple[int, ...]]:
     """A solution no worse than `configurations` (same starts and goals), improved until
     `deadline` (a `time.perf_counter()` value), or until `patience` groups in a row brought
-    nothing, or no agent arrives later than its distance."""
+    nothing, or no agent arrives later than its distance. `tick()` is called once a group."""
     n = len(goals)
     paths = [_agent_path(configurations, i, goals[i]) for i in range(n)]
     table = _Table(paths, goals, len(neighbours))
     idle = 0
     weights = np.ones(len(_GROUP_SIZES))   # each size's recent gain per agent replanned
     while time.perf_counter() < deadline and idle < patience:
+        tick()
         late = [i for i in range(n) if len(paths[i]) - 1 > dist[i][paths[i][0]]]
         if not late:
             break

@@ -6,6 +6,7 @@ Planning time counts from here, tables included, as the field's solvers report i
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -40,11 +41,22 @@ class Plan:
 
 
 def solve(instance: Instance, time_limit_s: float, seed: int = 0, *,
-          improve: bool = True) -> Plan:
+          improve: bool = True, progress=None) -> Plan:
     """Plan the instance within `time_limit_s` (tables included); `seed` breaks the ties.
-    `improve=False` returns LaCAM's first solution as it is."""
+    `improve=False` returns LaCAM's first solution as it is. `progress(done, total)` is told
+    the whole seconds spent of the limit while the solution is improved, from the first
+    second on (a quick run says nothing), and the end."""
     began = time.perf_counter()
     deadline = began + time_limit_s
+    seconds = max(1, math.ceil(time_limit_s))
+    told = [0]
+
+    def tick() -> None:
+        spent = min(int(time.perf_counter() - began), seconds - 1)
+        if progress is not None and spent > told[0]:
+            told[0] = spent
+            progress(spent, seconds)
+
     graph = instance.graph
     rows = graph.distance_rows(list(instance.goals))
     dist = [rows[g] for g in instance.goals]
@@ -58,7 +70,9 @@ def solve(instance: Instance, time_limit_s: float, seed: int = 0, *,
     if configurations and improve:
         patience = max(MIN_PATIENCE, PATIENCE_PER_AGENT * len(goals))
         configurations = refine(graph.neighbours, dist, configurations, goals, deadline, rng,
-                                patience)
+                                patience, tick)
+    if progress is not None and told[0] > 0:
+        progress(seconds, seconds)
     timesteps = [[graph.xy(v) for v in config] for config in configurations]
     return Plan(bool(timesteps), outcome.proved_unsolvable, timesteps,
                 (time.perf_counter() - began) * 1000.0, outcome.nodes,
